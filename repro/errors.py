@@ -1,0 +1,21 @@
+"""The one error type a user ever sees: a single line naming the file, the place and the fault."""
+
+from __future__ import annotations
+
+
+class ReproError(Exception):
+    """A user-facing mistake (bad protocol, override, demonstration file, results directory).
+
+    The CLI prints ``str(error)`` as one line and exits with status 2. ``where`` is a file name,
+    optionally with ``:LINE``; ``key`` a dotted key path or other place inside it.
+    """
+
+    def __init__(self, message: str, where: str | None = None, key: str | None = None):
+        self.message = " ".join(str(message).split())  # always one line
+        self.where = where
+        self.key = key
+        super().__init__(str(self))
+
+    def __str__(self) -> str:
+        parts = [p for p in (self.where, self.key) if p]
+        return ": ".join([*parts, self.message])

@@ -1,0 +1,104 @@
+"""The interface every world offers, so the experiment treats soccer and tabletop alike.
+
+A world knows physics, actions, state variables, goal predicates, an observer model and a scripted
+expert. It knows nothing of learning: the experiment layer reads state variables and goal flags
+and chooses action indices.
+
+Central notion, the *frame*: the positions (metres, world coordinates) of the named points that
+define the state from the acting agent's own view, as a ``dict[str, numpy.ndarray(2,)]`` keyed by
+``World.frame_keys`` (soccer: ``demonstrator``, ``ball``, ``teammate``; tabletop: ``palm``,
+``red_box``, ``blue_box``). The acting agent is called ``demonstrator`` / ``palm`` whoever it is.
+State variables and goal predicates are pure functions of a frame, so they apply equally to a live
+rollout, to a noisy observation and to a recorded demonstration file.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Protocol
+
+import numpy as np
+
+Frame = dict[str, np.ndarray]
+
+
+@dataclass(frozen=True)
+class Variable:
+    """A state variable: name, the range it is quantized over (world units), default bin count."""
+
+    name: str
+    low: float
+    high: float
+    bins: int
+
+
+@dataclass(frozen=True)
+class Behavior:
+    """A behavior: its name and the state variables its module sees (names, in order)."""
+
+    name: str
+    variables: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class Placement:
+    """A start configuration: a position (metres) for each of ``World.frame_keys`` (the acting
+    agent first), as a tuple of (x, y) pairs in that order. Worlds may add fields of their own by
+    subclassing (e.g. the idle agent's position)."""
+
+    points: tuple[tuple[float, float], ...]
+
+
+class Episode(Protocol):
+    """One rollout in a fresh ``pymunk.Space``. The non-acting agent stands still."""
+
+    time: float  # seconds simulated so far
+
+    def frame(self) -> Frame:
+        """True positions now, from the acting agent's view."""
+
+    def step(self, action: int | None, stop_on: int | None = None) -> np.ndarray:
+        """Run one control period with action index ``action`` (``None``: the actor stands
+        still); the controller is recomputed at the start of the period. Goal predicates are checked at every physics substep; if
+        ``stop_on`` (a behavior index) holds, the period ends at that substep.
+
+        Returns a bool array of shape (n_behaviors,): which goal predicates held at any substep
+        of this period (latched)."""
+
+
+class World(Protocol):
+    """What the experiment needs of a world. Implementations: ``repro.worlds.soccer.SoccerWorld``,
+    ``repro.worlds.tabletop.TabletopWorld``; constructed from a dict of parameter overrides."""
+
+    name: str
+    frame_keys: tuple[str, ...]
+    variables: tuple[Variable, ...]
+    behaviors: tuple[Behavior, ...]
+    actions: tuple[str, ...]
+    control_period: float  # seconds
+    episode_steps: int  # default limit of a learning/evaluation episode, control periods
+
+    def state_vars(self, frame: Frame) -> np.ndarray:
+        """State variables of ``frame``, shape (n_variables,), in ``variables`` order."""
+
+    def goals(self, frame: Frame) -> np.ndarray:
+        """Goal predicates of ``frame``, bool array of shape (n_behaviors,)."""
+
+    def evaluation_placements(self) -> list[Placement]:
+        """The fixed list of evaluation placements, same order every call."""
+
+    def random_placement(self, rng: np.random.Generator) -> Placement:
+        """A learning / demonstration start drawn with ``rng``."""
+
+    def new_episode(self, placement: Placement, actor: str = "learner") -> Episode:
+        """A fresh rollout from ``placement``. ``actor`` is ``"learner"`` (the learner acts, the
+        other agent idles) or ``"other"`` (the other agent demonstrates, the learner watches
+        standing still / resting). Physics is deterministic given placement and actions."""
+
+    def observe(self, frame: Frame, rng: np.random.Generator) -> Frame:
+        """The observer's noisy estimate of ``frame`` (already in the demonstrator's view)."""
+
+    def expert_action(self, behavior: int, frame: Frame, phase: int) -> tuple[int, int]:
+        """The scripted expert's action for ``behavior`` at ``frame``: returns ``(action,
+        new_phase)``; ``phase`` starts at 0 and lets sequences (reach, then pull) advance.
+        Execution noise is applied by the caller (see ``repro.worlds.expert``)."""
