@@ -84,11 +84,14 @@ class World(Protocol):
     def goals(self, frame: Frame) -> np.ndarray:
         """Goal predicates of ``frame``, bool array of shape (n_behaviors,)."""
 
-    def evaluation_placements(self) -> list[Placement]:
-        """The fixed list of evaluation placements, same order every call."""
+    def evaluation_placements(self, actor: str = "learner") -> list[Placement]:
+        """The fixed list of evaluation placements for an episode acted by ``actor``
+        (``"learner"`` or ``"other"``; they differ where the world is not symmetric, e.g. the
+        tabletop players sit on opposite sides), same order every call."""
 
-    def random_placement(self, rng: np.random.Generator) -> Placement:
-        """A learning / demonstration start drawn with ``rng``."""
+    def random_placement(self, rng: np.random.Generator, actor: str = "learner") -> Placement:
+        """A learning (``actor="learner"``) or demonstration (``"other"``) start drawn with
+        ``rng``."""
 
     def new_episode(self, placement: Placement, actor: str = "learner") -> Episode:
         """A fresh rollout from ``placement``. ``actor`` is ``"learner"`` (the learner acts, the

@@ -29,15 +29,17 @@ def demonstrate(
     steps: int | None = None,
     noise: float = 0.1,
     tail: int = 3,
+    actor: str = "other",
 ) -> Demonstration:
-    """Run the expert for ``behavior`` (index) from ``placement`` with the other agent acting.
+    """Run the expert for ``behavior`` (index) from ``placement``, ``actor`` acting (by default
+    the other agent, the learner watching).
 
     Each control period the expert's action is replaced by a uniformly random one with
     probability ``noise``. The demonstration stops at the first substep where the behavior's goal
     holds, or after ``steps`` control periods (default ``world.episode_steps``); then the actor
     idles for ``tail`` more periods, which the observer keeps watching."""
     steps = world.episode_steps if steps is None else steps
-    episode = world.new_episode(placement, actor="other")
+    episode = world.new_episode(placement, actor=actor)
     frames = [episode.frame()]
     times = [episode.time]
     phase = 0
