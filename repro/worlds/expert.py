@@ -66,3 +66,18 @@ def demonstrate(
         frames=tuple(frames),
         success=success,
     )
+
+
+def demonstrate_all(
+    world: World, behavior: int, seed: int = 0, actor: str = "other", noise: float = 0.1,
+    tail: int = 3,
+) -> list[Demonstration]:
+    """The expert for ``behavior`` from every evaluation placement of ``actor``'s seat, in
+    placement order. Demonstration i draws its noise from a generator keyed by (``seed``, i),
+    so the list is the same on every call."""
+    demos = []
+    for i, placement in enumerate(world.evaluation_placements(actor)):
+        rng = np.random.Generator(np.random.PCG64(np.random.SeedSequence(seed, spawn_key=(i,))))
+        demos.append(demonstrate(world, behavior, placement, rng, noise=noise, tail=tail,
+                                 actor=actor))
+    return demos

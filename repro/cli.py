@@ -1,0 +1,174 @@
+"""The command line: parses, then delegates. Every user mistake is one line and exit 2."""
+
+from __future__ import annotations
+
+import functools
+import json
+import os
+import sys
+from pathlib import Path
+
+import click
+
+from repro.errors import ReproError
+
+
+def _user_errors(fn):
+    """Turn ``ReproError`` into one line on stderr and exit status 2."""
+
+    @functools.wraps(fn)
+    def wrapper(*args, **kwargs):
+        try:
+            return fn(*args, **kwargs)
+        except ReproError as exc:
+            click.echo(f"repro: error: {exc}", err=True)
+            sys.exit(2)
+
+    return wrapper
+
+
+@click.group(context_settings={"help_option_names": ["-h", "--help"], "max_content_width": 100})
+@click.version_option(package_name="repro")
+def main() -> None:
+    """Reproduce Takahashi, Tamura & Asada, "Mutual Development of Behavior Acquisition and
+    Recognition based on Value System": robots learn behaviors by model-based reinforcement
+    learning, recognize others' behaviors by the rise of their own state values, and learn
+    faster by folding in the values of what they watched.
+
+    Start with `repro run protocols/soccer-quick.yaml`, then look in results/.
+    """
+
+
+def _load(protocol_path: str, overrides: tuple[str, ...], seeds=None, episodes=None):
+    from repro.experiment.protocol import load_protocol
+
+    extra = list(overrides)
+    if seeds is not None:
+        extra.append(f"seeds={seeds}")
+    if episodes is not None:
+        extra.append(f"episodes={episodes}")
+    return load_protocol(protocol_path, extra)
+
+
+@main.command()
+@click.argument("protocol", type=click.Path(dir_okay=False))
+@click.option("--out", type=click.Path(file_okay=False), default=None,
+              help="Results directory [default: results/<protocol name>].")
+@click.option("--seeds", type=click.IntRange(1, 10000), default=None,
+              help="Trials per condition (overrides the protocol's `seeds`).")
+@click.option("--episodes", type=click.IntRange(1), default=None,
+              help="Episodes per trial (overrides the protocol's `episodes`).")
+@click.option("--jobs", type=click.IntRange(1, 512), default=None,
+              help="Worker processes [default: the number of cores].")
+@click.option("--set", "overrides", multiple=True, metavar="KEY.PATH=VALUE",
+              help="Override a protocol key, e.g. --set learner.eta=0.8 (repeatable).")
+@click.option("--force", is_flag=True,
+              help="Replace the results of a different protocol in --out.")
+@click.option("--no-plots", is_flag=True, help="Write the tables but not the figures.")
+@click.option("--quiet", is_flag=True, help="No progress bar.")
+@_user_errors
+def run(protocol, out, seeds, episodes, jobs, overrides, force, no_plots, quiet):
+    """Run every trial of PROTOCOL (a YAML file) and write tables and figures.
+
+    Each finished trial is saved at once; running the same command again resumes where it
+    stopped. Seed k gives the same rows whatever --seeds, --jobs or completion order.
+    """
+    from repro.experiment.runner import run_protocol
+
+    proto = _load(protocol, overrides, seeds, episodes)
+    out_dir = Path(out) if out else Path("results") / proto.name
+    jobs = jobs or os.cpu_count() or 1
+    run_protocol(proto, out_dir, jobs=jobs, force=force, progress=not quiet,
+                 command=sys.argv, plots=not no_plots)
+    click.echo(f"results in {out_dir}/ (summary.md, metrics.csv, figures/)")
+
+
+@main.command()
+@click.argument("protocol", type=click.Path(dir_okay=False))
+@click.option("--set", "overrides", multiple=True, metavar="KEY.PATH=VALUE",
+              help="Override a protocol key before validating (repeatable).")
+@click.option("--show", is_flag=True, help="Print the resolved protocol, defaults filled in.")
+@_user_errors
+def validate(protocol, overrides, show):
+    """Check PROTOCOL; exit 0 when valid, else print FILE:LINE: key.path: fault and exit 2."""
+    proto = _load(protocol, overrides)
+    if show:
+        click.echo(proto.to_yaml(), nl=False)
+    else:
+        click.echo(f"{protocol}: valid ({proto.world.name}, {len(proto.conditions)} conditions,"
+                   f" {proto.seeds} seeds, {proto.episodes} episodes)")
+
+
+@main.command()
+@click.argument("results_dir", type=click.Path(file_okay=False))
+@_user_errors
+def plot(results_dir):
+    """Redraw every figure of RESULTS_DIR from its CSV files alone."""
+    from repro.analysis.plots import plot_all
+
+    path = Path(results_dir)
+    if not (path / "metrics.csv").is_file():
+        raise ReproError("no metrics.csv here (not a results directory)", str(path))
+    written = plot_all(path)
+    click.echo(f"{len(written)} figure files in {path / 'figures'}/")
+
+
+@main.command()
+@click.argument("world", type=click.Choice(["soccer", "tabletop"]))
+@click.argument("behavior")
+@click.option("--out", type=click.Path(dir_okay=False), default=None,
+              help="Demonstration file to write [default: <world>-<behavior>.jsonl].")
+@click.option("--seed", type=click.IntRange(0), default=0, show_default=True,
+              help="Seed of the expert's execution noise.")
+@click.option("--gif", type=click.Path(dir_okay=False), default=None,
+              help="Also draw the first demonstration as an animated GIF.")
+@click.option("--json", "as_json", is_flag=True, help="Print the result as JSON.")
+@_user_errors
+def demonstrate(world, behavior, out, seed, gif, as_json):
+    """Run the scripted expert for BEHAVIOR of WORLD from every evaluation placement, write
+    the demonstrations (JSON Lines) and print the expert's success rate."""
+    from repro.worlds import demofile, make_world
+    from repro.worlds.expert import demonstrate_all
+
+    w = make_world(world)
+    names = [b.name for b in w.behaviors]
+    if behavior not in names:
+        raise ReproError(f"unknown behavior {behavior!r} of world {world!r} "
+                         f"(known: {', '.join(names)})")
+    demos = demonstrate_all(w, names.index(behavior), seed=seed)
+    out = out or f"{world}-{behavior}.jsonl"
+    demofile.write(out, demos)
+    if gif:
+        from repro.worlds.render import save_gif
+
+        save_gif(w, demos[0], gif)
+    rate = sum(d.success for d in demos) / len(demos)
+    if as_json:
+        click.echo(json.dumps({"world": world, "behavior": behavior, "success_rate": rate,
+                               "n": len(demos)}))
+    else:
+        click.echo(f"{world} {behavior}: expert succeeded in {rate:.1%} of {len(demos)} "
+                   f"placements; demonstrations in {out}")
+
+
+@main.command()
+@click.argument("models", type=click.Path(dir_okay=False))
+@click.argument("demos", type=click.Path(dir_okay=False))
+@click.option("--json", "as_json", is_flag=True, help="Print one JSON object per demonstration.")
+@_user_errors
+def recognize(models, demos, as_json):
+    """Recognize the demonstrations in DEMOS (JSON Lines) with the trained modules in MODELS
+    (a models/<condition>-seed<k>.npz of a run): which behavior's value rises along each."""
+    from repro.experiment.recognize import recognize as run_recognition
+
+    results = run_recognition(models, demos)
+    if as_json:
+        click.echo(json.dumps(results))
+        return
+    for i, r in enumerate(results):
+        rates = " ".join(f"{k}={v:.2f}" for k, v in r["period_rate"].items())
+        click.echo(f"{i}: label={r['label']} recognized={r['recognized']}  period rates: {rates}")
+
+
+if __name__ == "__main__":  # pragma: no cover
+    main()

@@ -1,0 +1,446 @@
+"""The protocol file: YAML parsed safely, validated into typed frozen objects (pydantic v2).
+
+Every fault becomes one ``ReproError`` line ``FILE:LINE: key.path: what is wrong``. The loader
+refuses what YAML allows but a protocol never needs: aliases (no alias bombs), duplicate keys,
+tags that would build Python objects, deep nesting, huge files, text that is not UTF-8.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Annotated, Any, Literal
+
+import yaml
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, ValidationError, model_validator
+
+from repro.errors import ReproError
+
+MAX_BYTES = 1 << 20  # a protocol is a page of settings; anything larger is a mistake
+MAX_DEPTH = 12
+
+
+def _as_tuple(v: Any) -> Any:
+    return tuple(v) if isinstance(v, list) else v
+
+
+Tup = Annotated[tuple[str, ...], BeforeValidator(_as_tuple)]
+Range = Annotated[tuple[float, float], BeforeValidator(_as_tuple)]
+
+
+class _Model(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=True)
+
+
+class WorldSpec(_Model):
+    """Which world, and overrides of its ``Params`` (see the world's class docstring)."""
+
+    name: Literal["soccer", "tabletop"]
+    params: dict[str, Any] = Field(default_factory=dict)
+
+
+class LearnerSpec(_Model):
+    """The learner (SPEC.md 1.1, 1.3)."""
+
+    gamma: float = Field(0.9, gt=0, le=1, description="discount factor")
+    epsilon: float = Field(0.2, ge=0, le=1, description="exploration rate while learning")
+    eta: float = Field(0.9, gt=0, le=1, description="weight base of V^o: eta^n")
+    eta_count: Literal["transition", "pair", "state"] = "transition"
+    untried: Literal["self_loop", "zero"] = "self_loop"
+    action_hold: Literal["until_change", "fixed"] = "until_change"
+    max_hold: int = Field(10, ge=1, le=1000, description="control periods an action is held")
+    plan_every: Literal["episode", "step"] = "episode"
+    bins: int | dict[str, int] | None = Field(
+        None, description="bins per variable: one number for all, or per variable name"
+    )
+    ranges: dict[str, Range] = Field(default_factory=dict, description="[low, high] per variable")
+    episode_steps: int | None = Field(
+        None, ge=1, le=100000, description="control periods per learning episode"
+    )
+    tol: float = Field(1e-8, gt=0, le=0.1, description="value-iteration tolerance")
+
+
+class RecognitionSpec(_Model):
+    """Recognition by the rise of value (SPEC.md 1.2)."""
+
+    beta: float = Field(0.1, gt=0, le=1)
+    g0: float = Field(0.5, ge=0, le=1)
+    threshold: float = Field(0.7, ge=0, le=1)
+
+
+class ObservationSpec(_Model):
+    """What the demonstrator shows in observation episodes (SPEC.md 2.3)."""
+
+    show: Tup | None = Field(None, description="behaviors shown; default: all protocol behaviors")
+    expert_noise: float = Field(0.1, ge=0, le=1)
+    tail: int = Field(3, ge=0, le=100, description="periods watched after the demonstrator stops")
+
+
+class EvaluationSpec(_Model):
+    """Evaluation points: success over placements, recognition of fixed demonstrations."""
+
+    placements: int | Literal["all"] = Field(
+        "all", description="'all', or a number k: every placement whose index is a multiple "
+        "of ceil(total / k), a fixed spread-out subset"
+    )
+    steps: int | None = Field(None, ge=1, le=100000, description="control periods per rollout")
+    demonstrations: int = Field(2, ge=0, le=1000, description="expert demonstrations per behavior")
+
+
+class Phase(_Model):
+    """One phase of a condition's loop: ``{learn: N}`` or ``{observe: N}``."""
+
+    kind: Literal["learn", "observe"]
+    episodes: int = Field(ge=1, le=100000)
+
+    @model_validator(mode="before")
+    @classmethod
+    def _from_mapping(cls, v: Any) -> Any:
+        if isinstance(v, Mapping) and len(v) == 1 and next(iter(v)) in ("learn", "observe"):
+            kind, n = next(iter(v.items()))
+            return {"kind": kind, "episodes": n}
+        if isinstance(v, Mapping) and set(v) <= {"kind", "episodes"}:
+            return v
+        raise ValueError("a phase is a mapping with one key, 'learn: N' or 'observe: N'")
+
+
+def _default_conditions() -> dict[str, tuple[Phase, ...]]:
+    return {
+        "self": (Phase(kind="learn", episodes=15),),
+        "observation": (Phase(kind="observe", episodes=5), Phase(kind="learn", episodes=10)),
+    }
+
+
+Phases = Annotated[tuple[Phase, ...], BeforeValidator(_as_tuple)]
+
+
+class Protocol(_Model):
+    """A whole experiment: SPEC.md section 3. Every field has a default except the world."""
+
+    name: str = Field(pattern=r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$")
+    world: WorldSpec
+    behaviors: Tup | None = Field(None, description="behaviors learned; default: all of the world")
+    learner: LearnerSpec = Field(default_factory=LearnerSpec)
+    recognition: RecognitionSpec = Field(default_factory=RecognitionSpec)
+    observation: ObservationSpec = Field(default_factory=ObservationSpec)
+    evaluation: EvaluationSpec = Field(default_factory=EvaluationSpec)
+    conditions: dict[str, Phases] = Field(default_factory=_default_conditions)
+    episodes: int = Field(300, ge=1, le=1000000, description="episodes of either kind per trial")
+    seeds: int = Field(10, ge=1, le=10000, description="trials per condition")
+    seed: int = Field(0, ge=0, lt=2**63, description="root seed of all randomness")
+
+    @model_validator(mode="after")
+    def _check_names(self) -> Protocol:
+        from repro.worlds import make_world  # the world's own names are the source of truth
+
+        world = make_world(self.world.name, self.world.params)
+        known = [b.name for b in world.behaviors]
+        variables = [v.name for v in world.variables]
+        for field, names in (("behaviors", self.behaviors), ("observation.show",
+                             self.observation.show)):
+            for i, b in enumerate(names or ()):
+                if b not in known:
+                    raise _KeyError(f"{field}.{i}", f"unknown behavior {b!r} of world "
+                                    f"{self.world.name!r} (known: {', '.join(known)})")
+            if names is not None and len(set(names)) != len(names):
+                raise _KeyError(field, "a behavior is listed twice")
+        for key in (self.learner.bins if isinstance(self.learner.bins, dict) else {}):
+            if key not in variables:
+                raise _KeyError(f"learner.bins.{key}", f"unknown state variable (known: "
+                                f"{', '.join(variables)})")
+        for key, (lo, hi) in self.learner.ranges.items():
+            if key not in variables:
+                raise _KeyError(f"learner.ranges.{key}", f"unknown state variable (known: "
+                                f"{', '.join(variables)})")
+            if not lo < hi:
+                raise _KeyError(f"learner.ranges.{key}", "low must be below high")
+        bins = self.learner.bins
+        for key, n in (bins.items() if isinstance(bins, dict) else [("", bins)]):
+            if n is not None and not 1 <= n <= 1000:
+                raise _KeyError(f"learner.bins{'.' + key if key else ''}", "bins must be 1..1000")
+        if not self.conditions:
+            raise _KeyError("conditions", "at least one condition is needed")
+        for cname, phases in self.conditions.items():
+            if not phases:
+                raise _KeyError(f"conditions.{cname}", "a condition needs at least one phase")
+            if not all(c.isalnum() or c in "_-" for c in cname):
+                raise _KeyError(f"conditions.{cname}", "condition names are letters, digits, _ -")
+        return self
+
+    # Derived views the rest of the code uses, so nothing re-reads raw settings.
+    def behavior_names(self) -> tuple[str, ...]:
+        """The behaviors learned, in the world's order when not given."""
+        if self.behaviors is not None:
+            return self.behaviors
+        from repro.worlds import world_class
+
+        return tuple(b.name for b in world_class(self.world.name).behaviors)
+
+    def shown_behaviors(self) -> tuple[str, ...]:
+        """What the demonstrator shows in observation episodes."""
+        return self.observation.show if self.observation.show is not None else (
+            self.behavior_names())
+
+    def to_data(self) -> dict[str, Any]:
+        """The resolved protocol as plain data (lists, dicts), every default filled in."""
+        data = self.model_dump(mode="json")
+        data["conditions"] = {
+            c: [{p["kind"]: p["episodes"]} for p in phases]
+            for c, phases in data["conditions"].items()
+        }
+        return data
+
+    def to_yaml(self) -> str:
+        """The resolved protocol as YAML text (stable key order)."""
+        return yaml.safe_dump(self.to_data(), sort_keys=False, default_flow_style=None)
+
+    def identity(self) -> str:
+        """A hash of everything that determines a trial's result. ``seeds`` (how many trials)
+        is excluded: trial k is the same whatever the count, so a run can be extended."""
+        data = self.to_data()
+        data.pop("seeds")
+        text = json.dumps(data, sort_keys=True, separators=(",", ":"))
+        return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+class _KeyError(ValueError):
+    """A validation fault located at a dotted key path (turned into FILE:LINE: key: msg)."""
+
+    def __init__(self, key: str, message: str):
+        self.key, self.message = key, message
+        super().__init__(message)
+
+
+# ---------------------------------------------------------------------------------------------
+# Safe YAML with line numbers
+
+
+class _Loader(yaml.SafeLoader):
+    """SafeLoader that refuses aliases and duplicate keys and records each key's line."""
+
+
+def _no_alias(self, *args, **kwargs):  # pragma: no cover - replaced below
+    raise NotImplementedError
+
+
+def _compose_node(self, parent, index):
+    if self.check_event(yaml.AliasEvent):
+        event = self.peek_event()
+        raise yaml.MarkedYAMLError(
+            None, None, "aliases (*name) are not allowed in a protocol", event.start_mark
+        )
+    return yaml.SafeLoader.compose_node(self, parent, index)
+
+
+_Loader.compose_node = _compose_node
+
+
+def _line_map(node: yaml.Node, path: tuple[str, ...], out: dict, depth: int = 0) -> None:
+    if depth > MAX_DEPTH:
+        raise yaml.MarkedYAMLError(None, None, f"nested deeper than {MAX_DEPTH} levels",
+                                   node.start_mark)
+    out[path] = node.start_mark.line + 1
+    if isinstance(node, yaml.MappingNode):
+        seen = set()
+        for k, v in node.value:
+            if not isinstance(k, yaml.ScalarNode):
+                raise yaml.MarkedYAMLError(None, None, "keys must be plain names", k.start_mark)
+            if k.value in seen:
+                raise yaml.MarkedYAMLError(None, None, f"duplicate key {k.value!r}", k.start_mark)
+            seen.add(k.value)
+            out[(*path, k.value)] = k.start_mark.line + 1
+            _line_map(v, (*path, k.value), out, depth + 1)
+            out[(*path, k.value)] = k.start_mark.line + 1
+    elif isinstance(node, yaml.SequenceNode):
+        for i, v in enumerate(node.value):
+            _line_map(v, (*path, str(i)), out, depth + 1)
+
+
+def _parse_yaml(text: str, where: str) -> tuple[Any, dict]:
+    loader = _Loader(text)
+    try:
+        node = loader.get_single_node()
+        if node is None:
+            raise ReproError("the file is empty (expected a mapping of protocol keys)", where)
+        lines: dict = {}
+        _line_map(node, (), lines)
+        data = loader.construct_document(node)
+    except yaml.MarkedYAMLError as exc:
+        mark = exc.problem_mark or exc.context_mark
+        line = f":{mark.line + 1}" if mark is not None else ""
+        problem = exc.problem or exc.context or "invalid YAML"
+        if "could not determine a constructor" in str(exc):
+            problem = f"tag {str(exc).split('tag')[-1].split()[0]} is not allowed (plain values only)"
+        raise ReproError(f"YAML: {problem}", f"{where}{line}") from None
+    except yaml.YAMLError as exc:
+        raise ReproError(f"YAML: {' '.join(str(exc).split())}", where) from None
+    except RecursionError:
+        raise ReproError(f"YAML: nested deeper than {MAX_DEPTH} levels", where) from None
+    finally:
+        loader.dispose()
+    return data, lines
+
+
+# ---------------------------------------------------------------------------------------------
+# Loading, overrides, errors
+
+
+def _located(lines: dict, key: tuple[str, ...]) -> int | None:
+    for n in range(len(key), -1, -1):
+        if key[:n] in lines:
+            return lines[key[:n]]
+    return None
+
+
+def _validate(data: Any, where: str, lines: dict, origin: dict | None = None) -> Protocol:
+    """Validate ``data``; faults name ``where``, the line of the key, and the key path.
+    ``origin`` maps key paths that came from ``--set`` to the override text."""
+    origin = origin or {}
+    if not isinstance(data, dict):
+        raise ReproError(f"expected a mapping of protocol keys, got {type(data).__name__}",
+                         f"{where}:1" if lines else where)
+
+    def place(path: tuple[str, ...]) -> str:
+        for n in range(len(path), 0, -1):
+            if path[:n] in origin:
+                return origin[path[:n]]
+        line = _located(lines, path)
+        return f"{where}:{line}" if line else where
+
+    try:
+        return Protocol.model_validate(data)
+    except ValidationError as exc:
+        err = exc.errors()[0]
+        loc = tuple(str(p) for p in err["loc"] if not str(p).startswith("function-"))
+        loc = tuple(p for p in loc if p not in ("int", "dict[str,int]", "literal['all']"))
+        msg = err["msg"]
+        inner = err.get("ctx", {}).get("error")
+        if isinstance(inner, _KeyError):
+            loc, msg = tuple(inner.key.split(".")), inner.message
+        elif err["type"] == "extra_forbidden":
+            msg = "unknown key"
+        elif err["type"] == "missing":
+            msg = "required key is missing"
+        elif "input" in err and err["type"] != "value_error":
+            msg = f"{msg} (got {_short(err['input'])})"
+        msg = msg.removeprefix("Value error, ")
+        raise ReproError(msg, place(loc), ".".join(loc) or None) from None
+    except _KeyError as exc:
+        loc = tuple(exc.key.split("."))
+        raise ReproError(exc.message, place(loc), exc.key) from None
+    except ReproError as exc:  # from the world registry (unknown world parameter)
+        raise ReproError(exc.message, place(("world", "params")), "world.params") from None
+
+
+def _short(value: Any) -> str:
+    text = repr(value)
+    return text if len(text) <= 40 else text[:37] + "..."
+
+
+def read_text(path: str | os.PathLike) -> str:
+    """The protocol file's text; ``ReproError`` if missing, huge, binary or not UTF-8."""
+    name = str(path)
+    try:
+        with open(path, "rb") as fh:
+            raw = fh.read(MAX_BYTES + 1)
+    except OSError as exc:
+        raise ReproError(f"cannot read protocol ({exc.strerror})", name) from None
+    if len(raw) > MAX_BYTES:
+        raise ReproError(f"file is larger than {MAX_BYTES // 1024} KiB; not a protocol", name)
+    if b"\0" in raw:
+        raise ReproError("binary file (contains NUL bytes); expected YAML text", name)
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = raw[: exc.start].count(b"\n") + 1
+        raise ReproError("not UTF-8 text", f"{name}:{line}") from None
+
+
+def parse_override(text: str) -> tuple[tuple[str, ...], Any]:
+    """``key.path=value`` -> (key path, value parsed as a YAML scalar or flow collection)."""
+    where = f"--set {text}"
+    if "=" not in text:
+        raise ReproError("expected key.path=value", where)
+    key, _, raw = text.partition("=")
+    path = tuple(key.strip().split("."))
+    if not all(p and (p.replace("_", "").replace("-", "").isalnum()) for p in path):
+        raise ReproError(f"bad key path {key!r}", where)
+    if len(raw) > 10000:
+        raise ReproError("value too long", where)
+    data, _ = _parse_yaml(raw if raw.strip() else "null", where) if raw.strip() else (None, {})
+    return path, data
+
+
+def apply_overrides(data: dict, overrides: Sequence[str]) -> tuple[dict, dict]:
+    """Apply ``--set`` overrides to raw protocol data; returns (data, origin of each key)."""
+    data = json.loads(json.dumps(data, default=str)) if data else {}
+    origin = {}
+    for text in overrides:
+        path, value = parse_override(text)
+        node = data
+        for i, p in enumerate(path[:-1]):
+            if isinstance(node, list) and p.isdigit() and int(p) < len(node):
+                node = node[int(p)]
+                continue
+            if not isinstance(node, dict):
+                raise ReproError(f"{'.'.join(path[:i])} is not a mapping", f"--set {text}")
+            node = node.setdefault(p, {})
+        last = path[-1]
+        if isinstance(node, list) and last.isdigit() and int(last) < len(node):
+            node[int(last)] = value
+        elif isinstance(node, dict):
+            node[last] = value
+        else:
+            raise ReproError(f"{'.'.join(path[:-1])} is not a mapping", f"--set {text}")
+        origin[path] = f"--set {text}"
+    return data, origin
+
+
+def load_protocol(path: str | os.PathLike, overrides: Sequence[str] = ()) -> Protocol:
+    """Read, parse and validate a protocol file, then apply ``--set`` overrides.
+
+    Raises ``ReproError`` with ``FILE:LINE: key.path: what is wrong`` for every fault."""
+    where = str(path)
+    text = read_text(path)
+    data, lines = _parse_yaml(text, where)
+    if not isinstance(data, dict):
+        raise ReproError(f"expected a mapping of protocol keys, got {type(data).__name__}",
+                         f"{where}:1")
+    if "name" not in data:
+        data = {"name": Path(path).stem, **data}
+    try:
+        json.dumps(data, allow_nan=True)
+    except (TypeError, ValueError):
+        bad = _first_non_plain(data)
+        raise ReproError("values must be plain numbers, strings, lists or mappings",
+                         f"{where}:{_located(lines, bad) or 1}", ".".join(bad) or None) from None
+    data, origin = apply_overrides(data, overrides)
+    return _validate(data, where, lines, origin)
+
+
+def _first_non_plain(data: Any, path: tuple[str, ...] = ()) -> tuple[str, ...]:
+    if isinstance(data, dict):
+        for k, v in data.items():
+            if not isinstance(k, str):
+                return path
+            found = _first_non_plain(v, (*path, k))
+            if found is not None:
+                return found
+        return None
+    if isinstance(data, list):
+        for i, v in enumerate(data):
+            found = _first_non_plain(v, (*path, str(i)))
+            if found is not None:
+                return found
+        return None
+    if data is None or isinstance(data, (bool, int, float, str)):
+        return None
+    return path
+
+
+def protocol_from_data(data: Mapping[str, Any], where: str = "<protocol>") -> Protocol:
+    """Validate protocol data already in memory (tests, the Python API)."""
+    return _validate(dict(data), where, {})

@@ -1,0 +1,82 @@
+"""Recognition of recorded demonstrations by trained modules (``repro recognize``)."""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+
+from repro.errors import ReproError
+from repro.learning import BehaviorModule, period_rate, reliability
+from repro.worlds import make_world
+from repro.worlds.demofile import read as read_demos
+
+META = "_meta"
+
+
+def model_arrays(modules: list[BehaviorModule], world_name: str, world_params: dict,
+                 recognition: dict) -> dict[str, np.ndarray]:
+    """Everything needed to rebuild ``modules`` and recognize with them, as named arrays."""
+    arrays = {}
+    for m in modules:
+        for k, v in m.state_dict().items():
+            arrays[f"{m.name}/{k}"] = v
+    arrays[f"{META}/info"] = np.array(json.dumps({
+        "world": world_name, "world_params": world_params,
+        "behaviors": [m.name for m in modules], "recognition": recognition,
+    }, sort_keys=True))
+    return arrays
+
+
+def load_models(path: str | os.PathLike):
+    """(world, modules, recognition settings) from a ``models/<condition>-seed<k>.npz``."""
+    name = str(path)
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            arrays = {k: data[k] for k in data.files}
+    except (OSError, ValueError, EOFError) as exc:
+        raise ReproError(f"not a models file written by repro run ({exc})", name) from None
+    try:
+        info = json.loads(str(arrays[f"{META}/info"]))
+        world = make_world(info["world"], info["world_params"])
+        modules = []
+        for b in info["behaviors"]:
+            prefix = f"{b}/"
+            modules.append(BehaviorModule.from_state_dict(
+                {k[len(prefix):]: v for k, v in arrays.items() if k.startswith(prefix)}))
+    except (KeyError, ValueError, TypeError) as exc:
+        raise ReproError(f"models file is incomplete or damaged ({exc})", name) from None
+    return world, modules, info["recognition"]
+
+
+def recognize(models_path: str | os.PathLike, demos_path: str | os.PathLike) -> list[dict]:
+    """Run the recognizer over every demonstration of a file. Returns one dict per
+    demonstration: label, period_rate and final_reliability per behavior, and recognized (the
+    behavior with the highest period rate; the first such in module order on a tie)."""
+    world, modules, rec = load_models(models_path)
+    demos = read_demos(demos_path, world=world.name, behaviors=[b.name for b in world.behaviors])
+    names = [b.name for b in world.behaviors]
+    cols = [names.index(m.name) for m in modules]
+    out = []
+    for demo in demos:
+        x = np.array([world.state_vars(f) for f in demo.frames])
+        flags = np.array([world.goals(f) for f in demo.frames], dtype=bool)
+        rates, finals = {}, {}
+        for m, c in zip(modules, cols):
+            g = reliability(m.combined_value(m.project(x, flags[:, c])),
+                            beta=rec["beta"], g0=rec["g0"])
+            rates[m.name] = float(period_rate(g, rec["threshold"]))
+            finals[m.name] = float(g[-1])
+        best = max(rates.values())
+        out.append({
+            "label": demo.label,
+            "period_rate": rates,
+            "final_reliability": finals,
+            "recognized": next(k for k, v in rates.items() if v == best),
+        })
+    return out
+
+
+__all__ = ["load_models", "model_arrays", "recognize", "Path"]

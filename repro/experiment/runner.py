@@ -1,0 +1,351 @@
+"""The runner: trials in a process pool, each finished trial written at once, then aggregation.
+
+A results directory holds the resolved ``protocol.yaml``, one file per finished trial under
+``trials/`` (with its model under ``models/``), and the tables and figures made from them. A
+rerun with the same protocol resumes: finished trials are kept, the rest run.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import datetime as _dt
+import fcntl
+import json
+import os
+import platform
+import queue
+import subprocess
+import sys
+import threading
+import time
+from collections.abc import Callable, Sequence
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
+from dataclasses import dataclass
+from pathlib import Path
+
+from repro.errors import ReproError
+from repro.experiment import storage
+from repro.experiment.protocol import Protocol
+from repro.experiment.trial import TrialResult, evaluation_points, run_trial
+
+METRIC_COLUMNS = (
+    "condition", "seed", "episode", "own_episodes", "behavior",
+    "success_rate", "recognition_performance", "recognition_period_rate",
+)
+TRACE_COLUMNS = (
+    "condition", "seed", "episode", "demo_behavior", "module", "step", "t", "value", "reliability",
+)
+WORKER_RETRIES = 2  # times a trial is resubmitted after its worker process died
+
+
+@dataclass(frozen=True)
+class TrialKey:
+    condition: str
+    seed: int
+
+    @property
+    def stem(self) -> str:
+        return f"{self.condition}-seed{self.seed}"
+
+
+def trial_keys(protocol: Protocol) -> list[TrialKey]:
+    """Every trial of ``protocol`` in the order results are written: condition, then seed."""
+    return [TrialKey(c, k) for c in protocol.conditions for k in range(protocol.seeds)]
+
+
+# ---------------------------------------------------------------------------------------------
+# The results directory
+
+
+class ResultsDir:
+    """One results directory, held by one writer at a time (an flock, so a lock left by a
+    killed run never blocks the next one: the kernel drops it with the process)."""
+
+    def __init__(self, path: Path):
+        self.path = Path(path)
+        self.trials = self.path / "trials"
+        self.models = self.path / "models"
+        self.figures = self.path / "figures"
+        self._lock_fd: int | None = None
+
+    def open(self, protocol: Protocol, force: bool) -> None:
+        try:
+            for d in (self.path, self.trials, self.models, self.figures):
+                d.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise ReproError(f"cannot create results directory ({exc.strerror})",
+                             str(self.path)) from None
+        self._lock()
+        for d in (self.path, self.trials, self.models, self.figures):
+            storage.remove_stale_temporaries(d)
+        existing = self.path / "identity.json"
+        if existing.exists():
+            try:
+                old = json.loads(existing.read_text())["identity"]
+            except (OSError, ValueError, KeyError, TypeError):
+                old = None
+            if old != protocol.identity() and not force:
+                self.close()
+                raise ReproError(
+                    "holds the results of a different protocol; choose another --out or "
+                    "pass --force to replace them", str(self.path))
+            if old != protocol.identity():
+                for d in (self.trials, self.models):
+                    for p in d.iterdir():
+                        p.unlink()
+        storage.write_json(existing, {"identity": protocol.identity(), "name": protocol.name})
+        storage.atomic_write_text(self.path / "protocol.yaml", protocol.to_yaml())
+
+    def _lock(self) -> None:
+        fd = os.open(self.path / ".lock", os.O_RDWR | os.O_CREAT, 0o644)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            os.close(fd)
+            raise ReproError("another repro run is writing this directory; wait for it to "
+                             "finish or choose another --out", str(self.path)) from None
+        os.ftruncate(fd, 0)
+        os.write(fd, f"{os.getpid()}\n".encode())
+        self._lock_fd = fd
+
+    def close(self) -> None:
+        if self._lock_fd is not None:
+            fcntl.flock(self._lock_fd, fcntl.LOCK_UN)
+            os.close(self._lock_fd)
+            self._lock_fd = None
+
+    def trial_file(self, key: TrialKey) -> Path:
+        return self.trials / f"{key.stem}.json"
+
+    def is_done(self, key: TrialKey, identity: str) -> bool:
+        path = self.trial_file(key)
+        if not path.exists() or not (self.models / f"{key.stem}.npz").exists():
+            return False
+        try:
+            return json.loads(path.read_text()).get("identity") == identity
+        except (OSError, ValueError):
+            return False
+
+    def save_trial(self, key: TrialKey, identity: str, result: TrialResult) -> None:
+        # The model first, then the trial file: the trial file's presence means both exist.
+        storage.write_npz(self.models / f"{key.stem}.npz", result.models)
+        storage.write_json(self.trial_file(key), {
+            "identity": identity,
+            "condition": key.condition,
+            "seed": key.seed,
+            "metrics": result.metrics,
+            "traces": result.traces,
+            "diagnostics": result.diagnostics,
+        })
+
+    def load_trial(self, key: TrialKey) -> dict:
+        return json.loads(self.trial_file(key).read_text())
+
+
+# ---------------------------------------------------------------------------------------------
+# Executors: a local process pool (or inline for one job)
+
+
+def _init_worker(progress_queue) -> None:
+    global _PROGRESS
+    _PROGRESS = progress_queue
+
+
+_PROGRESS = None
+
+
+def _run_in_worker(protocol: Protocol, key: TrialKey) -> tuple[TrialKey, TrialResult]:
+    def report(n: int) -> None:
+        if _PROGRESS is not None:
+            _PROGRESS.put(n)
+
+    return key, run_trial(protocol, key.condition, key.seed, progress=report)
+
+
+def _single_thread_env() -> None:
+    # Each worker is one core's worth of work; numpy's own threads would only oversubscribe.
+    for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ.setdefault(var, "1")
+
+
+def run_local(
+    protocol: Protocol,
+    keys: Sequence[TrialKey],
+    jobs: int,
+    on_result: Callable[[TrialKey, TrialResult], None],
+    on_progress: Callable[[int], None],
+) -> None:
+    """Run ``keys`` on ``jobs`` processes (inline when 1), calling ``on_result`` in this
+    process as each trial finishes. A trial whose worker dies is resubmitted up to
+    ``WORKER_RETRIES`` times; then ``ReproError`` (finished trials are already saved)."""
+    if jobs <= 1:
+        for key in keys:
+            on_result(key, run_trial(protocol, key.condition, key.seed, progress=on_progress))
+        return
+    import multiprocessing as mp
+
+    _single_thread_env()
+    ctx = mp.get_context("spawn")
+    pending = list(keys)
+    failures: dict[TrialKey, int] = {}
+    while pending:
+        progress_q = ctx.Queue()
+        stop = threading.Event()
+
+        def drain() -> None:
+            while not stop.is_set():
+                try:
+                    on_progress(progress_q.get(timeout=0.1))
+                except queue.Empty:
+                    continue
+                except (EOFError, OSError):
+                    return
+
+        drainer = threading.Thread(target=drain, daemon=True)
+        drainer.start()
+        pool = ProcessPoolExecutor(max_workers=min(jobs, len(pending)), mp_context=ctx,
+                                   initializer=_init_worker, initargs=(progress_q,))
+        futures = {pool.submit(_run_in_worker, protocol, k): k for k in pending}
+        broken = False
+        try:
+            remaining = set(futures)
+            while remaining:
+                done, remaining = wait(remaining, return_when=FIRST_COMPLETED)
+                for fut in done:
+                    key = futures[fut]
+                    try:
+                        _, result = fut.result()
+                    except BrokenProcessPool:
+                        broken = True
+                        continue
+                    on_result(key, result)
+                    pending.remove(key)
+        finally:
+            pool.shutdown(wait=not broken, cancel_futures=True)
+            stop.set()
+            drainer.join()
+        if broken:
+            for key in pending:
+                failures[key] = failures.get(key, 0) + 1
+            worst = max(pending, key=lambda k: failures[k])
+            if failures[worst] > WORKER_RETRIES:
+                raise ReproError(
+                    f"a worker process died {failures[worst]} times running trial "
+                    f"{worst.stem} (killed or out of memory); finished trials are kept, rerun "
+                    "the same command to resume")
+
+
+# ---------------------------------------------------------------------------------------------
+# The whole run
+
+
+def _git_state() -> dict:
+    src = Path(__file__).resolve().parents[2]
+    try:
+        commit = subprocess.run(["git", "-C", str(src), "rev-parse", "HEAD"], capture_output=True,
+                                text=True, timeout=10, check=True).stdout.strip()
+        dirty = bool(subprocess.run(["git", "-C", str(src), "status", "--porcelain",
+                                     "--untracked-files=no"], capture_output=True, text=True,
+                                    timeout=10).stdout.strip())
+        return {"commit": commit, "dirty": dirty}
+    except (OSError, subprocess.SubprocessError):
+        return {"commit": None, "dirty": None}
+
+
+def _versions() -> dict:
+    import importlib.metadata as md
+
+    out = {"python": platform.python_version()}
+    for pkg in ("repro", "numpy", "pymunk", "pydantic", "matplotlib", "click"):
+        with contextlib.suppress(md.PackageNotFoundError):
+            out[pkg] = md.version(pkg)
+    return out
+
+
+def run_protocol(
+    protocol: Protocol,
+    out: Path,
+    jobs: int = 1,
+    force: bool = False,
+    progress: bool = True,
+    command: Sequence[str] | None = None,
+    plots: bool = True,
+) -> Path:
+    """Run every trial of ``protocol`` into ``out`` (resuming), then write the tables and
+    figures. Returns ``out``."""
+    from tqdm import tqdm
+
+    started = time.time()
+    results = ResultsDir(out)
+    results.open(protocol, force)
+    identity = protocol.identity()
+    try:
+        keys = trial_keys(protocol)
+        todo = [k for k in keys if not results.is_done(k, identity)]
+        per_trial = {c: len(evaluation_points(protocol, c)) for c in protocol.conditions}
+        bar = tqdm(total=sum(per_trial[k.condition] for k in todo), unit="eval",
+                   desc=f"{protocol.name}: {len(keys) - len(todo)}/{len(keys)} trials done",
+                   disable=not progress, dynamic_ncols=True, file=sys.stderr)
+        finished = [len(keys) - len(todo)]
+
+        def on_result(key: TrialKey, result: TrialResult) -> None:
+            results.save_trial(key, identity, result)
+            finished[0] += 1
+            bar.set_description(f"{protocol.name}: {finished[0]}/{len(keys)} trials done")
+
+        try:
+            run_local(protocol, todo, jobs, on_result, bar.update)
+        except KeyboardInterrupt:
+            bar.close()
+            raise ReproError(
+                f"interrupted; {finished[0]} of {len(keys)} trials are saved. Run the same "
+                "command again to resume", str(out)) from None
+        finally:
+            bar.close()
+        aggregate(results, protocol, keys, plots=plots)
+        storage.write_json(out / "manifest.json", {
+            "protocol": protocol.name,
+            "identity": identity,
+            "command": list(command) if command is not None else sys.argv,
+            "seeds": protocol.seeds,
+            "conditions": list(protocol.conditions),
+            "trials_run_now": len(todo),
+            "trials_total": len(keys),
+            "jobs": jobs,
+            "started": _dt.datetime.fromtimestamp(started, _dt.timezone.utc).isoformat(),
+            "seconds": round(time.time() - started, 3),
+            "host": {"name": platform.node(), "machine": platform.machine(),
+                     "cpus": os.cpu_count()},
+            "versions": _versions(),
+            "git": _git_state(),
+        })
+    finally:
+        results.close()
+    return out
+
+
+def aggregate(results: ResultsDir, protocol: Protocol, keys: Sequence[TrialKey],
+              plots: bool = True) -> None:
+    """metrics.csv, traces.csv, diagnostics.json, summary.csv, summary.md and figures from
+    the trial files, in trial order (so the bytes never depend on completion order)."""
+    from repro.analysis import plots as plotting
+    from repro.analysis import tables
+
+    behavior_order = {b: i for i, b in enumerate(protocol.behavior_names())}
+    metrics, traces, diagnostics = [], [], {}
+    for key in keys:
+        data = results.load_trial(key)
+        metrics.extend(sorted(data["metrics"],
+                              key=lambda r: (r["episode"], behavior_order[r["behavior"]])))
+        traces.extend(data["traces"])
+        diagnostics[key.stem] = data["diagnostics"]
+    path = results.path
+    storage.atomic_write_text(path / "metrics.csv", storage.csv_text(METRIC_COLUMNS, metrics))
+    storage.atomic_write_text(path / "traces.csv", storage.csv_text(TRACE_COLUMNS, traces))
+    storage.write_json(path / "diagnostics.json", diagnostics)
+    rows = tables.read_metrics(path / "metrics.csv")
+    tables.write_summary_csv(rows, path / "summary.csv")
+    storage.atomic_write_text(path / "summary.md", tables.summary_markdown(rows))
+    if plots:
+        plotting.plot_all(path)
