@@ -1,0 +1,23 @@
+"""The learning core: planning, quantization, behavior modules, recognition, observation.
+
+Imports nothing of the worlds: a world is seen only as state-variable vectors, goal flags and
+action indices.
+"""
+
+from repro.learning.module import BehaviorModule
+from repro.learning.observation import ObservationHistory, observe_trajectory_rewards
+from repro.learning.planning import evaluate_chain, value_iteration
+from repro.learning.quantizer import Quantizer
+from repro.learning.recognition import period_rate, reliability, time_above
+
+__all__ = [
+    "BehaviorModule",
+    "ObservationHistory",
+    "Quantizer",
+    "evaluate_chain",
+    "observe_trajectory_rewards",
+    "period_rate",
+    "reliability",
+    "time_above",
+    "value_iteration",
+]

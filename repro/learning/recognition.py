@@ -1,0 +1,65 @@
+"""Recognition by the rise of value: the reliability ``g`` and the measures read off it.
+
+Takahashi, Tamura & Asada, section II-C: a module's reliability for an observed behavior climbs
+by ``beta`` while the module's value of the demonstrator's state rises, falls while it drops and
+holds while it stays, kept within [0, 1] (SPEC 1.2).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+EQUAL_TOL = 1e-12
+DECIMALS = 12
+
+
+def reliability(values, beta: float = 0.1, g0: float = 0.5) -> np.ndarray:
+    """Reliability sequence of one module over one observed sequence.
+
+    Args:
+        values: (T,) the module's ``V'_t`` of the demonstrator's state at each step.
+        beta: step of ``g``.
+        g0: ``g`` at the first step.
+
+    Returns:
+        g: (T,) with ``g[0] = g0``; then ``g`` rises by ``beta`` when ``V'`` rose (and ``g < 1``),
+        falls by ``beta`` when it dropped (and ``g > 0``), else stays; clipped to [0, 1].
+        Changes within 1e-12 count as equal; ``g`` is rounded to 12 decimals after each update
+        so that thresholds compare exactly (0.5 + 0.1 + 0.1 == 0.7).
+    """
+    v = np.asarray(values, dtype=float).reshape(-1)
+    g = np.empty(len(v))
+    if len(v) == 0:
+        return g
+    cur = float(g0)
+    g[0] = cur
+    for t, dv in enumerate(np.diff(v), start=1):
+        if dv > EQUAL_TOL and cur < 1.0:
+            cur = round(min(1.0, cur + beta), DECIMALS)
+        elif dv < -EQUAL_TOL and cur > 0.0:
+            cur = round(max(0.0, cur - beta), DECIMALS)
+        g[t] = cur
+    return g
+
+
+def period_rate(g, threshold: float = 0.7) -> float:
+    """Fraction of the steps t = 1 .. T-1 with ``g[t] > threshold`` (strictly); 0.0 if T < 2.
+
+    Args:
+        g: (T,) reliability sequence.
+    """
+    g = np.asarray(g, dtype=float).reshape(-1)
+    if len(g) < 2:
+        return 0.0
+    return float(np.count_nonzero(g[1:] > threshold)) / (len(g) - 1)
+
+
+def time_above(g, threshold: float, dt: float) -> float:
+    """Seconds during which ``g`` is above ``threshold``: the steps t = 1 .. T-1 with
+    ``g[t] > threshold`` times the observation step ``dt`` (seconds).
+
+    Args:
+        g: (T,) reliability sequence.
+    """
+    g = np.asarray(g, dtype=float).reshape(-1)
+    return float(np.count_nonzero(g[1:] > threshold)) * float(dt)
