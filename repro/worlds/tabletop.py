@@ -1,0 +1,728 @@
+"""The tabletop world: two players, two boxes and two coloured areas on a table (pymunk physics).
+
+Reproduces the setting of the experiment with two simulated humanoids in Takahashi, Tamura and
+Asada, "Mutual Development of Behavior Acquisition and Recognition based on Value System"
+(section III-E), as SPEC.md section 2.2 reads it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import pymunk
+
+from repro.errors import ReproError
+from repro.worlds import geometry
+from repro.worlds.base import Behavior, Frame, Placement, Variable
+
+ACTIONS = ("reach_red", "reach_blue", "pull_to_magenta", "pull_to_cyan")
+REACH_RED, REACH_BLUE, PULL_TO_MAGENTA, PULL_TO_CYAN = range(4)
+RED, BLUE = 0, 1  # box indices
+MAGENTA, CYAN = 0, 1  # area indices
+# behavior index -> (box, area, reach action, pull action)
+_TASKS = (
+    (RED, MAGENTA, REACH_RED, PULL_TO_MAGENTA),
+    (RED, CYAN, REACH_RED, PULL_TO_CYAN),
+    (BLUE, MAGENTA, REACH_BLUE, PULL_TO_MAGENTA),
+    (BLUE, CYAN, REACH_BLUE, PULL_TO_CYAN),
+)
+_BOX_KEYS = ("red_box", "blue_box")
+_ACTORS = ("learner", "other")
+
+
+def _point(value, name: str) -> tuple[float, float]:
+    try:
+        x, y = (float(v) for v in value)
+    except (TypeError, ValueError):
+        raise ReproError(f"{name}: must be a point [x, y] of two numbers") from None
+    return (x, y)
+
+
+@dataclass(frozen=True)
+class TabletopParams:
+    """Parameters of the tabletop world (metres, seconds, kilograms). Defaults: SPEC.md 2.2."""
+
+    table_width: float = 1.2
+    """Table extent along x (the players' left-right), walled at x = 0 and x = table_width."""
+    table_depth: float = 0.8
+    """Table extent along y (from the learner's edge y = 0 to the other player's edge)."""
+    wall_thickness: float = 0.05
+    """Half-thickness of the walls along the table edges (thick, so nothing tunnels out)."""
+    palm_radius: float = 0.04
+    """Radius of a palm (a disc seen from above)."""
+    palm_mass: float = 1.0
+    """Mass of a palm."""
+    palm_speed: float = 0.3
+    """Top speed of a palm (m/s)."""
+    palm_force: float = 20.0
+    """Force cap of a palm's drive (N): its acceleration limit and its pushing force."""
+    servo_rate: float = 15.0
+    """Gain of a palm's position servo (1/s): it slows down within palm_speed/servo_rate of
+    its target."""
+    learner_rest: tuple[float, float] = (0.6, 0.04)
+    """Where the learner's palm rests at its table edge while the other player acts."""
+    other_rest: tuple[float, float] = (0.6, 0.76)
+    """Where the other player's palm rests at its table edge while the learner acts."""
+    box_size: float = 0.08
+    """Side of a (square) box."""
+    box_mass: float = 0.5
+    """Mass of a box."""
+    floor_mu: float = 0.4
+    """Box-table friction coefficient (the floor friction cap is floor_mu * box_mass * g)."""
+    contact_friction: float = 0.5
+    """Coulomb friction of palm, box and wall shapes against each other."""
+    elasticity: float = 0.0
+    """Restitution of every shape (tabletop objects do not bounce)."""
+    red_box: tuple[float, float] = (1.05, 0.65)
+    """Nominal centre of the red box (far from the learner, near the other player)."""
+    blue_box: tuple[float, float] = (0.5, 0.3)
+    """Nominal centre of the blue box (near the learner)."""
+    area_size: float = 0.2
+    """Side of a (square) coloured area; areas are drawn on the table, not solid."""
+    magenta_area: tuple[float, float] = (0.15, 0.65)
+    """Centre of the magenta area (far from both boxes)."""
+    cyan_area: tuple[float, float] = (0.75, 0.45)
+    """Centre of the cyan area (close to both boxes)."""
+    touch_tol: float = 0.005
+    """A palm touches a box when the gap between them is at most this."""
+    detour_margin: float = 0.025
+    """Clearance a reaching palm keeps from the other box when it detours around it."""
+    collision_slop: float = 0.001
+    """pymunk's allowed overlap of shapes (its default 0.1 is far too large in metres)."""
+    substeps: int = 6
+    """Physics steps per control period (step = control_period / substeps, at most 1/30 s)."""
+    solver_iterations: int = 10
+    """pymunk solver iterations per physics step."""
+    control_period: float = 0.2
+    """Seconds per control period (one decision, one observation step)."""
+    episode_steps: int = 60
+    """Control periods of a learning or evaluation episode (12 s)."""
+    bins: int = 30
+    """Bins per state variable."""
+    distance_range: float = 1.45
+    """Upper end of every state variable's range (about the table's diagonal)."""
+    observe_sigma: float = 0.01
+    """Standard deviation (m) of the observer's Gaussian error on every point it sees."""
+    eval_palm_x: tuple[float, ...] = (0.2, 0.6, 1.0)
+    """Evaluation palm positions along x."""
+    eval_palm_y: tuple[float, ...] = (0.06, 0.13, 0.20)
+    """Evaluation palm positions along y on the learner's side (mirrored to
+    table_depth - y for the other player)."""
+    eval_shift: float = 0.05
+    """Evaluation box patterns shift one box by this along +x, -x, +y or -y."""
+    start_jitter: float = 0.03
+    """Random starts move each box from its nominal centre by up to this along x and y."""
+    start_clearance: float = 0.01
+    """Least gap between a starting palm and a box (a palm placed closer is moved out)."""
+
+    def __post_init__(self):
+        for f in ("learner_rest", "other_rest", "red_box", "blue_box", "magenta_area", "cyan_area"):
+            object.__setattr__(self, f, _point(getattr(self, f), f))
+        for f in ("eval_palm_x", "eval_palm_y"):
+            try:
+                value = tuple(float(v) for v in getattr(self, f))
+            except (TypeError, ValueError):
+                raise ReproError(f"{f}: must be a list of numbers") from None
+            if not value:
+                raise ReproError(f"{f}: must not be empty")
+            object.__setattr__(self, f, value)
+        positive = (
+            "table_width",
+            "table_depth",
+            "wall_thickness",
+            "palm_radius",
+            "palm_mass",
+            "palm_speed",
+            "palm_force",
+            "servo_rate",
+            "box_size",
+            "box_mass",
+            "area_size",
+            "collision_slop",
+            "control_period",
+            "distance_range",
+            "touch_tol",
+        )
+        for f in positive:
+            if not float(getattr(self, f)) > 0:
+                raise ReproError(f"{f}: must be positive (got {getattr(self, f)!r})")
+        for f in (
+            "floor_mu",
+            "contact_friction",
+            "elasticity",
+            "detour_margin",
+            "observe_sigma",
+            "eval_shift",
+            "start_jitter",
+            "start_clearance",
+        ):
+            if not float(getattr(self, f)) >= 0:
+                raise ReproError(f"{f}: must not be negative (got {getattr(self, f)!r})")
+        for f in ("substeps", "solver_iterations", "episode_steps", "bins"):
+            v = getattr(self, f)
+            if isinstance(v, bool) or not isinstance(v, int) or v < 1:
+                raise ReproError(f"{f}: must be a positive integer (got {v!r})")
+        if self.control_period / self.substeps > 1 / 30 + 1e-12:
+            raise ReproError(
+                f"substeps: physics step {self.control_period / self.substeps:.4g} s exceeds "
+                "1/30 s; raise substeps"
+            )
+
+
+class TabletopWorld:
+    """Two players reach for boxes on a table and pull them onto coloured areas.
+
+    **Description.** A table seen from above, x in [0, 1.2] (left-right for the learner), y in
+    [0, 0.8] (the learner sits at y = 0, the other player opposite at y = 0.8), walled along
+    its edges so nothing leaves it. On it lie a red and a blue box, and two coloured areas are
+    drawn on it (not solid): cyan, close to both boxes, and magenta, far from both. The red box
+    lies far from the learner, so red-box behaviors take the learner long and blue-box ones do
+    not (paper: section III-E and Fig. 14). One player acts at a time; the idle one's palm
+    rests at its table edge, out of the way of a carried box.
+
+    **Bodies and units.** Metres, seconds, kilograms. Palms: discs of radius ``palm_radius``
+    (0.04), mass ``palm_mass``, top speed ``palm_speed`` (0.3 m/s). Each is driven by a
+    kinematic control body through force-capped pivot and gear joints (``geometry.add_drive``);
+    here the pivot also corrects position at up to ``palm_speed``, so the control body is a
+    target the palm servos to. Boxes: ``box_size`` (0.08) squares of mass ``box_mass`` (0.5)
+    with infinite moment (they never turn, so a box is fully given by its centre), braked by
+    floor friction (a pivot joint to the static body capped at ``floor_mu * m * g``). A grasp is
+    a pivot joint between palm and box that switches their collision off.
+
+    **Actions** (closed-loop controllers, recomputed at the start of every control period):
+
+    ====  =================  ==============================================================
+    0     reach_red          release any grasp; move to the red box's nearest point, going
+                             around the blue box, and stop on contact
+    1     reach_blue         the same for the blue box (going around the red one)
+    2     pull_to_magenta    if no box is grasped and the palm touches one (red first), grasp
+                             it; steer the grasped box's centre to the magenta centre; with
+                             nothing grasped, move the palm toward the magenta centre
+    3     pull_to_cyan       the same toward the cyan centre
+    ====  =================  ==============================================================
+
+    ``None`` (no action): the palm stands still; a grasp is kept.
+
+    **State variables** (from the acting palm's centre; 30 bins each over [0, 1.45] m):
+
+    =========  ======================================================
+    d_red      distance to the red box's nearest point (0 inside it)
+    d_blue     distance to the blue box's nearest point
+    d_magenta  distance to the magenta area's centre
+    d_cyan     distance to the cyan area's centre
+    =========  ======================================================
+
+    **Behaviors and goals** (goal: the box's centre inside the area, edges included):
+    ``red_to_magenta`` (d_red, d_magenta), ``red_to_cyan`` (d_red, d_cyan),
+    ``blue_to_magenta`` (d_blue, d_magenta), ``blue_to_cyan`` (d_blue, d_cyan).
+
+    **Frames** carry ``palm`` (the acting palm), ``red_box`` and ``blue_box`` (centres).
+
+    **Starting state.** A placement gives the acting palm and the two box centres. Evaluation:
+    81 placements, the palm at x in {0.2, 0.6, 1.0} and y in {0.06, 0.13, 0.20} (the other
+    player: y mirrored to 0.8 - y) times 9 box patterns (nominal, or one box moved by 0.05
+    along +x, -x, +y or -y); a palm that would then overlap a box (this happens only on the
+    other player's side, next to the red box) is moved out the shortest way to a gap of
+    ``start_clearance``. Random starts: each box at its nominal centre jittered uniformly by
+    up to 0.03 along x and y, the palm uniform over the acting player's half of the table
+    (drawn again while closer than ``start_clearance`` to a box). No start has a box in an area.
+
+    **Episode end.** ``episode_steps`` (60) control periods of ``control_period`` (0.2 s),
+    i.e. 12 s, or earlier when the practiced behavior's goal holds (checked every physics step).
+
+    **Observer.** Gaussian error of ``observe_sigma`` (0.01 m) on every point seen, about one
+    fifth of a state bin (0.048 m): it blurs bin edges without swamping the state (the soccer
+    world's 0.05 m is the same fraction of its field). Frames are already in the
+    demonstrator's view (distances from its own palm), so no further mapping is needed.
+
+    **Parameters.** ``TabletopWorld.Params`` (fields and one-line docs there).
+    """
+
+    Params = TabletopParams
+    name = "tabletop"
+    frame_keys = ("palm", "red_box", "blue_box")
+    actions = ACTIONS
+
+    def __init__(self, params: TabletopParams | None = None):
+        p = params if params is not None else TabletopParams()
+        self.params = p
+        self.control_period = float(p.control_period)
+        self.episode_steps = int(p.episode_steps)
+        self.variables = tuple(
+            Variable(n, 0.0, float(p.distance_range), int(p.bins))
+            for n in ("d_red", "d_blue", "d_magenta", "d_cyan")
+        )
+        self.behaviors = (
+            Behavior("red_to_magenta", ("d_red", "d_magenta")),
+            Behavior("red_to_cyan", ("d_red", "d_cyan")),
+            Behavior("blue_to_magenta", ("d_blue", "d_magenta")),
+            Behavior("blue_to_cyan", ("d_blue", "d_cyan")),
+        )
+        self._h = p.box_size / 2
+        self._ha = p.area_size / 2
+        self._areas = (p.magenta_area, p.cyan_area)
+
+    # ---- pure functions of a frame ---------------------------------------------------------
+
+    def state_vars(self, frame: Frame) -> np.ndarray:
+        """``(d_red, d_blue, d_magenta, d_cyan)`` of ``frame``, shape (4,), metres."""
+        px, py = frame["palm"]
+        (mx, my), (cx, cy) = self._areas
+        return np.array(
+            (
+                _box_dist(px, py, *frame["red_box"], self._h),
+                _box_dist(px, py, *frame["blue_box"], self._h),
+                math.hypot(px - mx, py - my),
+                math.hypot(px - cx, py - cy),
+            )
+        )
+
+    def goals(self, frame: Frame) -> np.ndarray:
+        """Goal predicates of ``frame`` in ``behaviors`` order, bool array of shape (4,)."""
+        rx, ry = frame["red_box"]
+        bx, by = frame["blue_box"]
+        return np.array(
+            _goals(float(rx), float(ry), float(bx), float(by), self._areas, self._ha), dtype=bool
+        )
+
+    def touching(self, frame: Frame, box: str) -> bool:
+        """Whether the palm of ``frame`` touches box ``box`` (``"red_box"``/``"blue_box"``)."""
+        px, py = frame["palm"]
+        bx, by = frame[box]
+        gap = _box_dist(px, py, bx, by, self._h) - self.params.palm_radius
+        return gap <= self.params.touch_tol
+
+    # ---- starts ----------------------------------------------------------------------------
+
+    def evaluation_placements(self, actor: str = "learner") -> list[Placement]:
+        """The 81 evaluation placements for ``actor`` (palm grid outer, x then y; the 9 box
+        patterns inner: nominal, red +x, -x, +y, -y, blue +x, -x, +y, -y)."""
+        _check_actor(actor)
+        p = self.params
+        s = p.eval_shift
+        shifts = ((0.0, 0.0), (s, 0.0), (-s, 0.0), (0.0, s), (0.0, -s))
+        patterns = [(p.red_box, p.blue_box)]
+        patterns += [(_add(p.red_box, d), p.blue_box) for d in shifts[1:]]
+        patterns += [(p.red_box, _add(p.blue_box, d)) for d in shifts[1:]]
+        out = []
+        for x in p.eval_palm_x:
+            for y in p.eval_palm_y:
+                palm = (x, y) if actor == "learner" else (x, p.table_depth - y)
+                for red, blue in patterns:
+                    out.append(Placement((self._clear(palm, (red, blue)), red, blue)))
+        return out
+
+    def random_placement(self, rng: np.random.Generator, actor: str = "learner") -> Placement:
+        """Boxes jittered around their nominal centres, then the palm uniform over ``actor``'s
+        half of the table, redrawn while it is closer than ``start_clearance`` to a box."""
+        _check_actor(actor)
+        p = self.params
+        j = p.start_jitter
+        red = tuple(float(v) for v in np.add(p.red_box, rng.uniform(-j, j, 2)))
+        blue = tuple(float(v) for v in np.add(p.blue_box, rng.uniform(-j, j, 2)))
+        r = p.palm_radius
+        half = p.table_depth / 2
+        ylo, yhi = (r, half) if actor == "learner" else (half, p.table_depth - r)
+        for _ in range(100):
+            palm = (float(rng.uniform(r, p.table_width - r)), float(rng.uniform(ylo, yhi)))
+            if self._clearance(palm, (red, blue)) >= p.start_clearance:
+                break
+        else:  # practically unreachable; keep the rollout valid anyway
+            palm = self._clear(palm, (red, blue))
+        return Placement((palm, red, blue))
+
+    def _clearance(self, palm, boxes) -> float:
+        return min(_box_dist(*palm, *b, self._h) for b in boxes) - self.params.palm_radius
+
+    def _clear(self, palm, boxes) -> tuple[float, float]:
+        """``palm`` moved the shortest way out of any box it would overlap, to a gap of
+        ``start_clearance``."""
+        p = self.params
+        want = p.palm_radius + p.start_clearance
+        x, y = palm
+        for _ in range(3):
+            for bx, by in boxes:
+                dx, dy = x - bx, y - by
+                ox, oy = abs(dx) - self._h, abs(dy) - self._h
+                d = _box_dist(x, y, bx, by, self._h)
+                if d >= want - 1e-12:
+                    continue
+                if ox > 0 and oy > 0:  # off a corner: along the corner's diagonal
+                    k = want / d
+                    x = bx + math.copysign(self._h + ox * k, dx)
+                    y = by + math.copysign(self._h + oy * k, dy)
+                elif ox >= oy:  # beside a vertical face (or inside, nearest to one)
+                    x = bx + math.copysign(self._h + want, dx if dx else 1.0)
+                else:
+                    y = by + math.copysign(self._h + want, dy if dy else 1.0)
+        return (x, y)
+
+    # ---- rollouts --------------------------------------------------------------------------
+
+    def new_episode(self, placement: Placement, actor: str = "learner") -> TabletopEpisode:
+        """A fresh rollout (new ``pymunk.Space``) from ``placement`` = (acting palm, red box
+        centre, blue box centre); the idle player's palm rests at its table edge."""
+        _check_actor(actor)
+        return TabletopEpisode(self, placement, actor)
+
+    def observe(self, frame: Frame, rng: np.random.Generator) -> Frame:
+        """``frame`` with independent Gaussian error (``observe_sigma``) on every coordinate,
+        drawn in ``frame_keys`` order."""
+        s = self.params.observe_sigma
+        return {
+            k: np.asarray(frame[k], dtype=float) + rng.normal(0.0, s, 2) for k in self.frame_keys
+        }
+
+    def expert_action(self, behavior: int, frame: Frame, phase: int) -> tuple[int, int]:
+        """Reach the behavior's box; once the palm touches it, pull it to the area (phase 1).
+        The switch is decided from the frame alone: touching the box means pull (the pull
+        grasps it if a noisy action released it), not touching means reach."""
+        box, _, reach, pull = _TASKS[behavior]
+        if self.touching(frame, _BOX_KEYS[box]):
+            return pull, 1
+        return reach, 0
+
+    # ---- drawing ---------------------------------------------------------------------------
+
+    def draw(self, ax, frame: Frame):
+        """Draw the table, the areas, the boxes and the acting palm of ``frame`` on ``ax``."""
+        from matplotlib.patches import Circle, Rectangle
+
+        p = self.params
+        ax.add_patch(
+            Rectangle(
+                (0, 0),
+                p.table_width,
+                p.table_depth,
+                facecolor="#e8dcc4",
+                edgecolor="#6b5a3e",
+                linewidth=2,
+                zorder=0,
+            )
+        )
+        for (cx, cy), colour in zip(self._areas, ("magenta", "cyan"), strict=True):
+            ax.add_patch(
+                Rectangle(
+                    (cx - self._ha, cy - self._ha),
+                    p.area_size,
+                    p.area_size,
+                    facecolor=colour,
+                    alpha=0.35,
+                    edgecolor=colour,
+                    zorder=1,
+                )
+            )
+        for key, colour in zip(_BOX_KEYS, ("red", "blue"), strict=True):
+            bx, by = frame[key]
+            ax.add_patch(
+                Rectangle(
+                    (bx - self._h, by - self._h),
+                    p.box_size,
+                    p.box_size,
+                    facecolor=colour,
+                    edgecolor="black",
+                    zorder=2,
+                )
+            )
+        ax.add_patch(
+            Circle(
+                tuple(frame["palm"]),
+                p.palm_radius,
+                facecolor="#f2c9a0",
+                edgecolor="black",
+                zorder=3,
+            )
+        )
+        ax.set_xlim(-0.03, p.table_width + 0.03)
+        ax.set_ylim(-0.03, p.table_depth + 0.03)
+        ax.set_aspect("equal")
+        return ax
+
+
+class TabletopEpisode:
+    """One tabletop rollout in its own fresh ``pymunk.Space``; the grasp lives here."""
+
+    def __init__(self, world: TabletopWorld, placement: Placement, actor: str):
+        p = world.params
+        self.world = world
+        self.actor = actor
+        self.time = 0.0
+        self._n = 0  # physics steps taken
+        self._dt = p.control_period / p.substeps
+        self._substeps = p.substeps
+        self._h = world._h
+        self._ha = world._ha
+        self._areas = world._areas
+        try:
+            palm, red, blue = (_point(q, "placement") for q in placement.points)
+        except ValueError:
+            raise ReproError("placement: expected three points (palm, red box, blue box)") from None
+        rest = p.other_rest if actor == "learner" else p.learner_rest
+
+        space = geometry.new_space(p.collision_slop, p.solver_iterations)
+        self._space = space
+        w, d, t = p.table_width, p.table_depth, p.wall_thickness
+        for a, b in (
+            ((-t, -t), (w + t, -t)),
+            ((w + t, -t), (w + t, d + t)),
+            ((w + t, d + t), (-t, d + t)),
+            ((-t, d + t), (-t, -t)),
+        ):
+            geometry.static_segment(space, a, b, t, p.elasticity, p.contact_friction)
+        self._palm, self._drive = self._palm_body(palm)
+        self._idle, _ = self._palm_body(rest)
+        self._boxes = (self._box_body(red), self._box_body(blue))
+        self._grasp: tuple[int, pymunk.PivotJoint] | None = None
+
+    def _palm_body(self, position):
+        p = self.world.params
+        body, _ = geometry.dynamic_circle(
+            space=self._space,
+            position=position,
+            radius=p.palm_radius,
+            mass=p.palm_mass,
+            elasticity=p.elasticity,
+            friction=p.contact_friction,
+        )
+        drive = geometry.add_drive(
+            self._space,
+            body,
+            max_force=p.palm_force,
+            max_torque=p.palm_force * p.palm_radius,
+            turn_rate=1.0,
+        )
+        # Position servo: the pivot pulls the palm toward the control body's position at up to
+        # palm_speed (m/s), with error decaying at servo_rate (1/s) near the target.
+        drive.pivot.max_bias = p.palm_speed
+        drive.pivot.error_bias = math.exp(-p.servo_rate)
+        return body, drive
+
+    def _box_body(self, position):
+        p = self.world.params
+        body, _ = geometry.dynamic_box(
+            self._space,
+            position,
+            (p.box_size, p.box_size),
+            p.box_mass,
+            p.elasticity,
+            p.contact_friction,
+        )
+        body.moment = math.inf  # never turns: axis-aligned, given by its centre
+        # Floor friction: pivot to the static body, velocity only, capped at mu*m*g. (No gear
+        # joint: with an infinite moment it would divide zero by zero.)
+        friction = pymunk.PivotJoint(self._space.static_body, body, (0.0, 0.0), (0.0, 0.0))
+        friction.max_bias = 0.0
+        friction.max_force = p.floor_mu * p.box_mass * geometry.GRAVITY
+        self._space.add(friction)
+        return body
+
+    # ---- observation -----------------------------------------------------------------------
+
+    def frame(self) -> Frame:
+        """True positions now: the acting palm and the two box centres, arrays of shape (2,)."""
+        return {
+            "palm": np.array(self._palm.position, dtype=float),
+            "red_box": np.array(self._boxes[RED].position, dtype=float),
+            "blue_box": np.array(self._boxes[BLUE].position, dtype=float),
+        }
+
+    @property
+    def grasped(self) -> str | None:
+        """The frame key of the grasped box, or ``None``."""
+        return None if self._grasp is None else _BOX_KEYS[self._grasp[0]]
+
+    # ---- control ---------------------------------------------------------------------------
+
+    def step(self, action: int | None, stop_on: int | None = None) -> np.ndarray:
+        """One control period of ``action`` (``None``: stand still, grasp kept); ends early at
+        the physics step where behavior ``stop_on``'s goal holds. Returns the goal flags
+        latched over the period, bool array of shape (4,)."""
+        self._drive.control.position = self._target(action)
+        space, dt = self._space, self._dt
+        red, blue = self._boxes
+        (mx, my), (cx, cy) = self._areas
+        ha = self._ha
+        f0 = f1 = f2 = f3 = False
+        for _ in range(self._substeps):
+            space.step(dt)
+            self._n += 1
+            rx, ry = red.position
+            bx, by = blue.position
+            g0 = abs(rx - mx) <= ha and abs(ry - my) <= ha
+            g1 = abs(rx - cx) <= ha and abs(ry - cy) <= ha
+            g2 = abs(bx - mx) <= ha and abs(by - my) <= ha
+            g3 = abs(bx - cx) <= ha and abs(by - cy) <= ha
+            f0, f1, f2, f3 = f0 or g0, f1 or g1, f2 or g2, f3 or g3
+            if stop_on is not None and (g0, g1, g2, g3)[stop_on]:
+                break
+        self.time = self._n * dt
+        return np.array((f0, f1, f2, f3), dtype=bool)
+
+    def _target(self, action: int | None) -> tuple[float, float]:
+        """Where the palm servos to during this period (clamped inside the table)."""
+        p = self.world.params
+        px, py = self._palm.position
+        if action is None:
+            return (px, py)
+        action = int(action)
+        if action in (REACH_RED, REACH_BLUE):
+            self._release()
+            box = RED if action == REACH_RED else BLUE
+            tx, ty = self._reach_target(px, py, box)
+        elif action in (PULL_TO_MAGENTA, PULL_TO_CYAN):
+            ax, ay = self._areas[MAGENTA if action == PULL_TO_MAGENTA else CYAN]
+            if self._grasp is None:
+                self._try_grasp(px, py)
+            if self._grasp is None:
+                tx, ty = ax, ay
+            else:
+                bx, by = self._boxes[self._grasp[0]].position
+                tx, ty = ax + (px - bx), ay + (py - by)
+        else:
+            raise ValueError(f"tabletop: unknown action {action!r} (0..3)")
+        r = p.palm_radius
+        return (min(max(tx, r), p.table_width - r), min(max(ty, r), p.table_depth - r))
+
+    def _try_grasp(self, px: float, py: float) -> None:
+        p = self.world.params
+        for i, body in enumerate(self._boxes):  # red first
+            bx, by = body.position
+            if _box_dist(px, py, bx, by, self._h) - p.palm_radius <= p.touch_tol:
+                joint = pymunk.PivotJoint(self._palm, body, (px, py))
+                joint.collide_bodies = False
+                self._space.add(joint)
+                self._grasp = (i, joint)
+                return
+
+    def _release(self) -> None:
+        if self._grasp is not None:
+            self._space.remove(self._grasp[1])
+            self._grasp = None
+
+    def _reach_target(self, px: float, py: float, box: int) -> tuple[float, float]:
+        """The next point on the way to contact with ``box``: the contact point (palm centre one
+        radius out from the box's nearest point) or a carrot along the detour around the other
+        box, one period's travel plus the servo's slack ahead."""
+        p = self.world.params
+        h, r = self._h, p.palm_radius
+        bx, by = self._boxes[box].position
+        qx, qy = min(max(px, bx - h), bx + h), min(max(py, by - h), by + h)  # nearest point
+        ux, uy = px - qx, py - qy
+        n = math.hypot(ux, uy)
+        if n < 1e-9:  # palm centre on or in the box (only under deep overlap)
+            ux, uy = px - bx, py - by
+            n = math.hypot(ux, uy) or 1.0
+        gx, gy = qx + r * ux / n, qy + r * uy / n
+        ox, oy = self._boxes[1 - box].position
+        # Obstacle: the other box grown by the palm radius and a margin, shrunk if needed so
+        # that neither end of the path lies inside it.
+        e = h + r + p.detour_margin
+        e = min(e, max(abs(px - ox), abs(py - oy)) - 1e-6, max(abs(gx - ox), abs(gy - oy)) - 1e-6)
+        if e <= h or not _hits(px, py, gx, gy, ox, oy, e - 1e-7):
+            return (gx, gy)
+        path = _detour(px, py, gx, gy, ox, oy, e)
+        if path is None:
+            return (gx, gy)
+        lookahead = p.palm_speed * (p.control_period + 1.0 / p.servo_rate)
+        return _along(path, lookahead)
+
+
+# ---- plain float geometry (runs inside rollouts; no numpy) ------------------------------------
+
+
+def _box_dist(px: float, py: float, bx: float, by: float, h: float) -> float:
+    """Distance from (px, py) to the nearest point of the axis-aligned square of half-side
+    ``h`` centred at (bx, by); 0 inside."""
+    dx = abs(px - bx) - h
+    dy = abs(py - by) - h
+    if dx <= 0.0:
+        return dy if dy > 0.0 else 0.0
+    if dy <= 0.0:
+        return dx
+    return math.hypot(dx, dy)
+
+
+def _goals(rx, ry, bx, by, areas, ha) -> tuple[bool, bool, bool, bool]:
+    (mx, my), (cx, cy) = areas
+    return (
+        abs(rx - mx) <= ha and abs(ry - my) <= ha,
+        abs(rx - cx) <= ha and abs(ry - cy) <= ha,
+        abs(bx - mx) <= ha and abs(by - my) <= ha,
+        abs(bx - cx) <= ha and abs(by - cy) <= ha,
+    )
+
+
+def _hits(px, py, gx, gy, ox, oy, e) -> bool:
+    """Whether segment (px,py)-(gx,gy) crosses the open square of half-side ``e`` at (ox,oy)
+    (Liang-Barsky clipping)."""
+    dx, dy = gx - px, gy - py
+    t0, t1 = 0.0, 1.0
+    for q, s in (
+        (-dx, px - (ox - e)),
+        (dx, (ox + e) - px),
+        (-dy, py - (oy - e)),
+        (dy, (oy + e) - py),
+    ):
+        if q == 0.0:
+            if s <= 0.0:
+                return False
+        else:
+            t = s / q
+            if q < 0.0:
+                if t > t0:
+                    t0 = t
+            elif t < t1:
+                t1 = t
+            if t0 >= t1:
+                return False
+    return True
+
+
+def _detour(px, py, gx, gy, ox, oy, e):
+    """The shortest path from p to g around the square of half-side ``e`` at (ox, oy): via one
+    corner or two adjacent ones. A list of points (p first, g last), or ``None``."""
+    corners = ((ox - e, oy - e), (ox + e, oy - e), (ox + e, oy + e), (ox - e, oy + e))
+    ee = e - 1e-7
+    from_p = [not _hits(px, py, cx, cy, ox, oy, ee) for cx, cy in corners]
+    to_g = [not _hits(cx, cy, gx, gy, ox, oy, ee) for cx, cy in corners]
+    best, best_len = None, math.inf
+    for i, (cx, cy) in enumerate(corners):
+        if not from_p[i]:
+            continue
+        a = math.hypot(cx - px, cy - py)
+        if to_g[i]:
+            length = a + math.hypot(gx - cx, gy - cy)
+            if length < best_len:
+                best, best_len = [(px, py), (cx, cy), (gx, gy)], length
+        for j in ((i + 1) % 4, (i + 3) % 4):
+            if to_g[j]:
+                dx, dy = corners[j]
+                length = a + 2 * e + math.hypot(gx - dx, gy - dy)
+                if length < best_len:
+                    best, best_len = [(px, py), (cx, cy), (dx, dy), (gx, gy)], length
+    return best
+
+
+def _along(path, distance) -> tuple[float, float]:
+    """The point ``distance`` along polyline ``path`` from its start (its end if shorter)."""
+    for (ax, ay), (bx, by) in zip(path[:-1], path[1:], strict=True):
+        seg = math.hypot(bx - ax, by - ay)
+        if seg >= distance and seg > 0.0:
+            k = distance / seg
+            return (ax + k * (bx - ax), ay + k * (by - ay))
+        distance -= seg
+    return path[-1]
+
+
+def _add(a, b) -> tuple[float, float]:
+    return (a[0] + b[0], a[1] + b[1])
+
+
+def _check_actor(actor: str) -> None:
+    if actor not in _ACTORS:
+        raise ValueError(f"actor must be 'learner' or 'other', not {actor!r}")
+
+
+__all__ = ["ACTIONS", "TabletopEpisode", "TabletopParams", "TabletopWorld"]
