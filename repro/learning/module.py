@@ -297,7 +297,8 @@ class BehaviorModule:
             (T,) float values (0-d for one int).
         """
         s = np.asarray(states, dtype=np.int64)
-        v = np.maximum(self.V[s], self.eta ** self._from_n[s].astype(float) * self.observed_value[s])
+        weight = self.eta ** self._from_n[s].astype(float)
+        v = np.maximum(self.V[s], weight * self.observed_value[s])
         return np.where(s == self.goal, self.reward_model[self.goal], v)
 
     def set_observed(self, trajectories: list[np.ndarray], collapse_repeats: bool = False) -> None:
@@ -408,7 +409,7 @@ class BehaviorModule:
             setattr(m, attr, full)
         m._k = k
         A, S = m.n_actions, m.n_states
-        for i, (s, a, sn) in enumerate(zip(src.tolist(), act.tolist(), dst.tolist())):
+        for i, (s, a, sn) in enumerate(zip(src.tolist(), act.tolist(), dst.tolist(), strict=True)):
             m._entry[(s * A + a) * S + sn] = i
             m._succ.setdefault(s * A + a, []).append(i)
         np.add.at(m._pair_n, src * A + act, cnt)

@@ -87,7 +87,7 @@ class ObservationHistory:
         chosen: list[list[int]] = [[] for _ in modules]
         for m, module in enumerate(modules):
             seqs = []
-            for i, (x, gl) in enumerate(zip(self.state_vars, self.goals)):
+            for i, (x, gl) in enumerate(zip(self.state_vars, self.goals, strict=True)):
                 states, reached = _first_goal_cut(module.project(x, gl[:, m]), module.goal)
                 if not reached:
                     g = reliability(module.combined_value(states), beta=beta, g0=g0)

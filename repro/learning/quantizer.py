@@ -49,4 +49,5 @@ class Quantizer:
         return int(flat[0]) if single else flat
 
     def __repr__(self) -> str:
-        return f"Quantizer(lows={self.lows.tolist()}, highs={self.highs.tolist()}, bins={self.bins.tolist()})"
+        return (f"Quantizer(lows={self.lows.tolist()}, highs={self.highs.tolist()}, "
+                f"bins={self.bins.tolist()})")

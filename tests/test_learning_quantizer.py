@@ -1,0 +1,39 @@
+"""Quantizer bins, checked by hand."""
+
+import numpy as np
+import pytest
+
+from repro.learning import Quantizer
+
+
+def test_bin_edges_one_variable():
+    q = Quantizer([0.0], [1.0], [4])  # edges 0, .25, .5, .75, 1
+    assert q.n_states == 4
+    assert [q.index([v]) for v in (0.0, 0.2499, 0.25, 0.5, 0.74, 0.75, 0.999)] == [
+        0, 0, 1, 2, 2, 3, 3]
+
+
+def test_clipping():
+    q = Quantizer([-1.0], [1.0], [2])
+    assert [q.index([v]) for v in (-5.0, -1.0, 1.0, 7.0)] == [0, 0, 1, 1]
+
+
+def test_row_major_flattening_by_hand():
+    q = Quantizer([0, 0, 0], [2, 3, 4], [2, 3, 4])  # unit bins; index = (i*3 + j)*4 + k
+    assert q.n_states == 24
+    assert q.index([1.5, 2.5, 3.5]) == 23
+    assert q.index([1.0, 0.0, 2.0]) == 12 + 2
+    assert q.index([0.0, 1.0, 0.0]) == 4
+    seq = q.index(np.array([[0, 0, 0], [0, 0, 1], [0, 1, 0], [1, 0, 0], [9, -9, 9]]))
+    assert seq.dtype.kind == "i"
+    np.testing.assert_array_equal(seq, [0, 1, 4, 12, 12 + 0 + 3])
+
+
+def test_single_point_is_int_and_bad_shapes_raise():
+    q = Quantizer([0, 0], [1, 1], [11, 11])
+    assert isinstance(q.index([0.5, 0.5]), int)
+    assert q.index([0.5, 0.5]) == 5 * 11 + 5
+    with pytest.raises(ValueError):
+        q.index([0.5, 0.5, 0.5])
+    with pytest.raises(ValueError):
+        Quantizer([0], [0], [3])
