@@ -168,7 +168,7 @@ def test_grasped_box_follows_palm_until_released(world):
     offset = f["palm"] - f[BLUE]
     ep.step(PULL_TO_MAGENTA)
     assert ep.grasped == BLUE
-    assert ep._grasp[1].collide_bodies is False  # a joint through which they do not collide
+    assert not ep._grasp[1].collide_bodies  # a joint through which they do not collide
     for a in (PULL_TO_MAGENTA, PULL_TO_MAGENTA, PULL_TO_CYAN, None, PULL_TO_CYAN, None):
         ep.step(a)
         f = ep.frame()
