@@ -18,6 +18,23 @@ venv: $(STAMP)
 test: $(STAMP)
 	$(BIN)/python -m pytest -q
 
+# The quick protocols end to end: trials, tables and figures under results/<name>/.
+demo: $(STAMP)
+	$(BIN)/repro run protocols/soccer-quick.yaml
+	$(BIN)/repro run protocols/tabletop-quick.yaml
+	@echo
+	@echo "Results: results/soccer-quick/ and results/tabletop-quick/ (summary.md, figures/)"
+
+# The paper-scale study (10 seeds x 2 conditions x 300 episodes, every placement), both worlds.
+reproduce: $(STAMP)
+	$(BIN)/repro run protocols/soccer.yaml
+	$(BIN)/repro run protocols/tabletop.yaml
+	@echo
+	@echo "Results: results/soccer/ and results/tabletop/ (summary.md, figures/)"
+
+bench: $(STAMP)
+	$(BIN)/repro bench
+
 lint: $(STAMP)
 	$(BIN)/ruff check repro tests benchmarks
 
