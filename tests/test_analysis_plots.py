@@ -51,7 +51,7 @@ def test_plot_all_writes_every_figure(tmp_path):
         assert data.startswith(PNG_MAGIC if path.suffix == ".png" else b"%PDF")
     first = {p: p.read_bytes() for p in paths}
     plot_all(results)
-    assert all(p.read_bytes() == first[p] for p in paths if p.suffix == ".png")
+    assert all(p.read_bytes() == first[p] for p in paths)  # PNG and PDF: no dates, no versions
 
 
 def test_plot_all_without_traces_or_protocol(tmp_path):

@@ -128,7 +128,7 @@ def test_summary_markdown(tmp_path):
     assert "## success rate" in text and "## recognition performance [s]" in text
     assert "| behavior | episode | self |" in text
     # pass at 15: success 0.4, 0.8 -> mean 0.6, std 0.28284
-    assert "| pass | 15 | 0.6 ± 0.28 [0.4, 0.8] (n=2) |" in text
+    assert "| pass | 15 | 0.6 ± 0.283 [0.4, 0.8] (n=2) |" in text
     assert "| pass | 0 |" not in text
 
 

@@ -71,7 +71,7 @@ def _read_table(path, columns: Sequence[str], types: dict, key: Sequence[str]) -
     """
     path = Path(path)
     try:
-        handle = open(path, newline="", encoding="utf-8")
+        handle = open(path, newline="", encoding="utf-8-sig")  # a spreadsheet BOM is fine
     except OSError as error:
         raise ReproError(f"cannot read: {error.strerror or error}", where=str(path)) from None
     rows: list[dict] = []
@@ -233,7 +233,7 @@ def default_episodes(episodes: Sequence[int]) -> list[int]:
 def _cell(stats: dict | None) -> str:
     if stats is None or stats["n"] == 0:
         return "—"
-    return (f"{stats['mean']:.3g} ± {stats['std']:.2g} "
+    return (f"{stats['mean']:.3g} ± {stats['std']:.3g} "
             f"[{stats['ci_low']:.3g}, {stats['ci_high']:.3g}] (n={int(stats['n'])})")
 
 
