@@ -19,6 +19,7 @@ def line_module(**kw):
 def test_observed_chain_value_by_hand():
     m = line_module()
     m.observe_reward(m.goal, 1.0)
+    m.observe_reward(3, 1.0)  # paid in 3, which is only seen after a goal: must not count
     G = m.goal
     # 0 -> 1 -> goal; 0 -> 2 -> 2 -> goal; after the first goal nothing counts
     m.set_observed([np.array([0, 1, G, 3, 3]), np.array([0, 2, 2, G])])

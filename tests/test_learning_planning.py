@@ -147,13 +147,15 @@ def test_warm_start_needs_fewer_sweeps_and_agrees_with_cold():
 
 
 def hand_module(eta_count, untried):
-    """States 0, 1, 2 (+ goal 3). Own: (0, a0) -> 1 twice, (0, a0) -> 2 once. Observed:
-    1 -> 2 -> goal, paid 1 at the goal; so V^o(2) = 1, V^o(1) = 0.9 with gamma = 0.9."""
-    m = BehaviorModule("b", (0,), Quantizer([0], [3], [3]), 2, gamma=0.9, eta=0.9,
+    """States 0..3 (+ goal 4). Own: (0, a0) -> 1 twice, (0, a0) -> 2 once, and (1, a1) -> 3
+    once (a dead end: 3 has no value of any kind). Observed: 1 -> 2 -> goal, paid 1 at the goal; so
+    V^o(2) = 1, V^o(1) = 0.9 with gamma = 0.9."""
+    m = BehaviorModule("b", (0,), Quantizer([0], [4], [4]), 2, gamma=0.9, eta=0.9,
                        eta_count=eta_count, untried=untried, tol=1e-13)
     m.observe_reward(m.goal, 1.0)
     for sn in (1, 1, 2):
         m.record(0, 0, sn)
+    m.record(1, 1, 3)
     m.set_observed([np.array([1, 2, m.goal])])
     return m
 
@@ -166,15 +168,15 @@ def hand_module(eta_count, untried):
         ("transition", "zero", 0.9 * (2 / 3 * 0.729 + 1 / 3 * 0.9)),
         # pair: n = 3 for both  -> 0.9 * 0.729 * (2/3 * 0.9 + 1/3 * 1)
         ("pair", "zero", 0.9 * 0.729 * (2 / 3 * 0.9 + 1 / 3)),
-        # state: n = own transitions from s' = 0 -> 0.9 * (2/3 * 0.9 + 1/3 * 1)
-        ("state", "zero", 0.9 * (2 / 3 * 0.9 + 1 / 3)),
+        # state: n = own transitions from s': 1 from state 1, 0 from state 2
+        ("state", "zero", 0.9 * (2 / 3 * 0.81 + 1 / 3)),
         # self_loop: V(1) = 0.9 V^o(1) = 0.81, V(2) = 0.9 > eta^n V^o there
         ("transition", "self_loop", 0.9 * (2 / 3 * 0.81 + 1 / 3 * 0.9)),
     ],
 )
 def test_planning_with_observed_value_by_hand(eta_count, untried, q00):
     m = hand_module(eta_count, untried)
-    np.testing.assert_allclose(m.observed_value, [0, 0.9, 1.0, 0], atol=1e-12)
+    np.testing.assert_allclose(m.observed_value, [0, 0.9, 1.0, 0, 0], atol=1e-12)
     m.plan()
     q = m.q_values(0)
     np.testing.assert_allclose(q[0], q00, atol=1e-10)
