@@ -22,7 +22,7 @@ def _user_errors(fn):
             return fn(*args, **kwargs)
         except ReproError as exc:
             click.echo(f"repro: error: {exc}", err=True)
-            sys.exit(2)
+            sys.exit(exc.exit_code)
 
     return wrapper
 

@@ -19,3 +19,12 @@ class ReproError(Exception):
     def __str__(self) -> str:
         parts = [p for p in (self.where, self.key) if p]
         return ": ".join([*parts, self.message])
+
+
+class Interrupted(ReproError):
+    """The user stopped a run (Ctrl-C); finished work is kept. Exit status 130, as shells do."""
+
+    exit_code = 130
+
+
+ReproError.exit_code = 2

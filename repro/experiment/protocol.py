@@ -199,9 +199,13 @@ class Protocol(_Model):
 
     def identity(self) -> str:
         """A hash of everything that determines a trial's result. ``seeds`` (how many trials)
-        is excluded: trial k is the same whatever the count, so a run can be extended."""
+        is excluded: trial k is the same whatever the count, so a run can be extended. The
+        package version is included: trials saved by another version are not resumed."""
+        from repro import __version__
+
         data = self.to_data()
         data.pop("seeds")
+        data["repro_version"] = __version__
         text = json.dumps(data, sort_keys=True, separators=(",", ":"))
         return hashlib.sha256(text.encode()).hexdigest()[:16]
 
@@ -260,7 +264,12 @@ def _line_map(node: yaml.Node, path: tuple[str, ...], out: dict, depth: int = 0)
 
 
 def _parse_yaml(text: str, where: str) -> tuple[Any, dict]:
-    loader = _Loader(text)
+    try:
+        loader = _Loader(text)
+    except yaml.reader.ReaderError as exc:
+        line = text[: max(exc.position, 0)].count("\n") + 1
+        raise ReproError(f"YAML: character {exc.character!r} is not allowed", f"{where}:{line}"
+                         ) from None
     try:
         node = loader.get_single_node()
         if node is None:
@@ -275,6 +284,10 @@ def _parse_yaml(text: str, where: str) -> tuple[Any, dict]:
         if "could not determine a constructor" in str(exc):
             problem = f"tag {str(exc).split('tag')[-1].split()[0]} is not allowed (plain values only)"
         raise ReproError(f"YAML: {problem}", f"{where}{line}") from None
+    except yaml.reader.ReaderError as exc:
+        line = text[: max(exc.position, 0)].count("\n") + 1
+        raise ReproError(f"YAML: character {exc.character!r} is not allowed", f"{where}:{line}"
+                         ) from None
     except yaml.YAMLError as exc:
         raise ReproError(f"YAML: {' '.join(str(exc).split())}", where) from None
     except RecursionError:
@@ -304,9 +317,11 @@ def _validate(data: Any, where: str, lines: dict, origin: dict | None = None) ->
                          f"{where}:1" if lines else where)
 
     def place(path: tuple[str, ...]) -> str:
-        for n in range(len(path), 0, -1):
-            if path[:n] in origin:
-                return origin[path[:n]]
+        # An override is to blame when it set this key, a key above it, or a key below it.
+        for key, text in reversed(origin.items()):
+            n = min(len(key), len(path))
+            if n and key[:n] == path[:n]:
+                return text
         line = _located(lines, path)
         return f"{where}:{line}" if line else where
 

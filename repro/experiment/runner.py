@@ -24,7 +24,7 @@ from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from pathlib import Path
 
-from repro.errors import ReproError
+from repro.errors import Interrupted, ReproError
 from repro.experiment import storage
 from repro.experiment.protocol import Protocol
 from repro.experiment.trial import TrialResult, evaluation_points, run_trial
@@ -298,7 +298,7 @@ def run_protocol(
             run_local(protocol, todo, jobs, on_result, bar.update)
         except KeyboardInterrupt:
             bar.close()
-            raise ReproError(
+            raise Interrupted(
                 f"interrupted; {finished[0]} of {len(keys)} trials are saved. Run the same "
                 "command again to resume", str(out)) from None
         finally:

@@ -1,0 +1,172 @@
+"""Crashes, interruptions, concurrent runs and dying workers: nothing lost, nothing half-written."""
+
+from __future__ import annotations
+
+import filecmp
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+TINY = """\
+name: tiny
+world: {name: soccer}
+behaviors: [approach_goal, shoot]
+conditions:
+  self: [{learn: 3}]
+  observation: [{observe: 1}, {learn: 2}]
+evaluation: {placements: 8, demonstrations: 1, steps: 40}
+learner: {episode_steps: 40}
+episodes: 12
+seeds: 3
+"""
+OUTPUTS = ("metrics.csv", "summary.csv", "traces.csv", "summary.md")
+
+
+def repro(*args, **kw):
+    cmd = [sys.executable, "-m", "repro.cli", *map(str, args)]
+    return subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **kw)
+
+
+def finish(*args):
+    proc = repro(*args)
+    out, err = proc.communicate(timeout=300)
+    return proc.returncode, out, err
+
+
+@pytest.fixture(scope="module")
+def protocol(tmp_path_factory):
+    path = tmp_path_factory.mktemp("p") / "tiny.yaml"
+    path.write_text(TINY)
+    return path
+
+
+@pytest.fixture(scope="module")
+def clean(tmp_path_factory, protocol):
+    out = tmp_path_factory.mktemp("clean") / "run"
+    code, _, err = finish("run", protocol, "--out", out, "--jobs", 1, "--quiet", "--no-plots")
+    assert code == 0, err
+    return out
+
+
+def temporaries(folder: Path):
+    return [p for p in folder.rglob("*") if p.name.startswith(".tmp-")]
+
+
+def wait_for(predicate, timeout=60.0):
+    end = time.time() + timeout
+    while time.time() < end:
+        if predicate():
+            return True
+        time.sleep(0.02)
+    return False
+
+
+@pytest.mark.parametrize("moment", ["startup", "first_trial", "mid_run", "aggregation"])
+def test_sigkill_at_any_moment_then_rerun_gives_the_clean_bytes(protocol, clean, tmp_path,
+                                                                moment):
+    out = tmp_path / "run"
+    proc = repro("run", protocol, "--out", out, "--jobs", 1, "--quiet", "--no-plots")
+    trials = out / "trials"
+    if moment == "startup":
+        wait_for(lambda: (out / "protocol.yaml").exists())
+    elif moment == "first_trial":
+        wait_for(lambda: trials.is_dir() and len(list(trials.glob("*.json"))) >= 1)
+    elif moment == "mid_run":
+        wait_for(lambda: trials.is_dir() and len(list(trials.glob("*.json"))) >= 3)
+    else:
+        wait_for(lambda: trials.is_dir() and len(list(trials.glob("*.json"))) >= 6)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait(timeout=30)
+    proc.stdout.close()
+    proc.stderr.close()
+    code, _, err = finish("run", protocol, "--out", out, "--jobs", 1, "--quiet", "--no-plots")
+    assert code == 0, err
+    for name in OUTPUTS:
+        assert filecmp.cmp(clean / name, out / name, shallow=False), name
+    assert temporaries(out) == []
+
+
+def test_ctrl_c_stops_cleanly_and_says_how_to_resume(protocol, clean, tmp_path):
+    out = tmp_path / "run"
+    proc = repro("run", protocol, "--out", out, "--jobs", 1, "--quiet", "--no-plots")
+    assert wait_for(lambda: len(list((out / "trials").glob("*.json"))) >= 1)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and "interrupted" in lines[0] and "again to resume" in lines[0]
+    assert "Traceback" not in err
+    code, _, err = finish("run", protocol, "--out", out, "--jobs", 1, "--quiet", "--no-plots")
+    assert code == 0, err
+    assert filecmp.cmp(clean / "metrics.csv", out / "metrics.csv", shallow=False)
+
+
+def test_a_second_run_on_a_busy_directory_is_refused(protocol, tmp_path):
+    out = tmp_path / "run"
+    first = repro("run", protocol, "--out", out, "--jobs", 1, "--quiet", "--no-plots")
+    try:
+        assert wait_for(lambda: (out / "protocol.yaml").exists())
+        code, _, err = finish("run", protocol, "--out", out, "--jobs", 1, "--quiet")
+        assert code == 2
+        assert "another repro run is writing this directory" in err and str(out) in err
+        assert len(err.strip().splitlines()) == 1
+    finally:
+        first.kill()
+        first.communicate()
+
+
+def test_a_lock_left_by_a_killed_run_does_not_block(protocol, clean, tmp_path):
+    out = tmp_path / "run"
+    proc = repro("run", protocol, "--out", out, "--jobs", 1, "--quiet", "--no-plots")
+    assert wait_for(lambda: (out / ".lock").exists())
+    proc.kill()
+    proc.communicate()
+    assert (out / ".lock").exists()
+    code, _, err = finish("run", protocol, "--out", out, "--jobs", 1, "--quiet", "--no-plots")
+    assert code == 0, err
+
+
+def _children(pid: int) -> list[int]:
+    kids = []
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            stat = (entry / "stat").read_text()
+            cmdline = (entry / "cmdline").read_bytes()
+        except OSError:
+            continue
+        ppid = int(stat.rsplit(")", 1)[1].split()[1])
+        if ppid == pid and b"spawn_main" in cmdline:
+            kids.append(int(entry.name))
+    return kids
+
+
+def test_a_killed_pool_worker_is_retried_and_the_bytes_are_right(protocol, clean, tmp_path):
+    out = tmp_path / "run"
+    proc = repro("run", protocol, "--out", out, "--jobs", 2, "--quiet", "--no-plots")
+    assert wait_for(lambda: len(_children(proc.pid)) >= 1, timeout=60)
+    time.sleep(0.5)
+    victims = _children(proc.pid)
+    os.kill(victims[0], signal.SIGKILL)
+    _, err = proc.communicate(timeout=300)
+    assert proc.returncode == 0, err
+    for name in OUTPUTS:
+        assert filecmp.cmp(clean / name, out / name, shallow=False), name
+
+
+def test_unwritable_output_directory_is_one_clear_line(protocol, tmp_path):
+    if os.geteuid() == 0:
+        target = Path("/proc/repro-cannot-write-here")  # even root cannot create this
+    else:
+        target = tmp_path / "ro" / "run"
+        (tmp_path / "ro").mkdir(mode=0o500)
+    code, _, err = finish("run", protocol, "--out", target, "--quiet")
+    assert code == 2
+    assert str(target) in err and "cannot create results directory" in err
+    assert "Traceback" not in err and len(err.strip().splitlines()) == 1
