@@ -214,6 +214,31 @@ def test_deterministic_bit_for_bit(world):
     assert np.array_equal(np.array(ga), np.array(gb))
 
 
+def test_goal_check_skipping_changes_nothing(world):
+    # A bound so large that every box is watched at every physics step gives the same flags,
+    # the same early stops and the same frames as the default.
+    always = make_world("tabletop", {"box_speed_bound": 100.0})
+    rng = np.random.default_rng(21)
+    for k in range(8):
+        actor = ("learner", "other")[k % 2]
+        placement = world.random_placement(rng, actor)
+        actions = [int(a) for a in rng.integers(4, size=40)]
+        stop = k % 4
+        a, b = world.new_episode(placement, actor), always.new_episode(placement, actor)
+        for act in actions:
+            assert np.array_equal(a.step(act, stop_on=stop), b.step(act, stop_on=stop))
+            assert a.time == b.time
+            fa, fb = a.frame(), b.frame()
+            assert all(np.array_equal(fa[key], fb[key]) for key in world.frame_keys)
+    for b in range(4):  # and where goals are reached
+        for q in world.evaluation_placements("learner")[::20]:
+            da = demonstrate(world, b, q, np.random.default_rng(b), actor="learner")
+            db = demonstrate(always, b, q, np.random.default_rng(b), actor="learner")
+            assert da.success and (da.success, da.times) == (db.success, db.times)
+            for fa, fb in zip(da.frames, db.frames, strict=True):
+                assert all(np.array_equal(fa[key], fb[key]) for key in world.frame_keys)
+
+
 # ---- actions -----------------------------------------------------------------------------
 
 
@@ -437,7 +462,7 @@ def test_draw_smoke(world, tmp_path):
 
     fig, ax = plt.subplots()
     ep = world.new_episode(world.evaluation_placements()[0])
-    assert world.draw(ax, ep.frame()) is ax
-    assert len(ax.patches) == 6  # table, 2 areas, 2 boxes, palm
+    assert world.draw(ax, ep.frame(), actor="learner") is ax
+    assert len(ax.patches) == 7  # table, 2 areas, 2 boxes, 2 palms (the idle one at rest)
     fig.savefig(tmp_path / "t.png")
     plt.close(fig)

@@ -85,6 +85,9 @@ class TabletopParams:
     """Centre of the magenta area (far from both boxes)."""
     cyan_area: tuple[float, float] = (0.75, 0.45)
     """Centre of the cyan area (close to both boxes)."""
+    box_speed_bound: float = 0.6
+    """No box moves faster (m/s; twice palm_speed, a pushed box reaches about 0.36): goal
+    checks skip a box farther than this times control_period from both areas (verified)."""
     touch_tol: float = 0.005
     """A palm touches a box when the gap between them is at most this."""
     detour_margin: float = 0.025
@@ -144,6 +147,7 @@ class TabletopParams:
             "control_period",
             "distance_range",
             "touch_tol",
+            "box_speed_bound",
         )
         for f in positive:
             if not float(getattr(self, f)) > 0:
@@ -230,7 +234,10 @@ class TabletopWorld:
     (drawn again while closer than ``start_clearance`` to a box). No start has a box in an area.
 
     **Episode end.** ``episode_steps`` (60) control periods of ``control_period`` (0.2 s),
-    i.e. 12 s, or earlier when the practiced behavior's goal holds (checked every physics step).
+    i.e. 12 s, or earlier when the practiced behavior's goal holds. Goals are checked at every
+    physics step, skipping only a box that cannot reach an area within the period (farther
+    than ``box_speed_bound * control_period``; each period verifies the box kept to it), since
+    reading positions through pymunk costs more than this small scene's physics.
 
     **Observer.** Gaussian error of ``observe_sigma`` (0.01 m) on every point seen, about one
     fifth of a state bin (0.048 m): it blurs bin edges without swamping the state (the soccer
@@ -386,26 +393,29 @@ class TabletopWorld:
 
     # ---- drawing ---------------------------------------------------------------------------
 
-    def draw(self, ax, frame: Frame):
-        """Draw the table, the areas, the boxes and the acting palm of ``frame`` on ``ax``."""
+    def draw(self, ax, frame: Frame, actor: str = "other"):
+        """Draw the table, the areas, the boxes and the palms of ``frame`` on matplotlib axes
+        ``ax``: ``actor`` says whose palm the frame's ``palm`` is (learner tan, other grey);
+        the idle player's palm is drawn at its resting place. Returns ``ax``."""
         from matplotlib.patches import Circle, Rectangle
 
+        _check_actor(actor)
         p = self.params
-        ax.add_patch(
-            Rectangle(
-                (0, 0),
-                p.table_width,
-                p.table_depth,
-                facecolor="#e8dcc4",
-                edgecolor="#6b5a3e",
-                linewidth=2,
-                zorder=0,
-            )
+        h, ha = self._h, self._ha
+        table = Rectangle(
+            (0, 0),
+            p.table_width,
+            p.table_depth,
+            facecolor="#e8dcc4",
+            edgecolor="#6b5a3e",
+            linewidth=2,
+            zorder=0,
         )
+        ax.add_patch(table)
         for (cx, cy), colour in zip(self._areas, ("magenta", "cyan"), strict=True):
             ax.add_patch(
                 Rectangle(
-                    (cx - self._ha, cy - self._ha),
+                    (cx - ha, cy - ha),
                     p.area_size,
                     p.area_size,
                     facecolor=colour,
@@ -415,10 +425,10 @@ class TabletopWorld:
                 )
             )
         for key, colour in zip(_BOX_KEYS, ("red", "blue"), strict=True):
-            bx, by = frame[key]
+            bx, by = (float(v) for v in frame[key])
             ax.add_patch(
                 Rectangle(
-                    (bx - self._h, by - self._h),
+                    (bx - h, by - h),
                     p.box_size,
                     p.box_size,
                     facecolor=colour,
@@ -426,15 +436,15 @@ class TabletopWorld:
                     zorder=2,
                 )
             )
-        ax.add_patch(
-            Circle(
-                tuple(frame["palm"]),
-                p.palm_radius,
-                facecolor="#f2c9a0",
-                edgecolor="black",
-                zorder=3,
+        idle = "learner" if actor == "other" else "other"
+        rest = p.learner_rest if idle == "learner" else p.other_rest
+        palms = ((actor, tuple(float(v) for v in frame["palm"])), (idle, rest))
+        colours = {"learner": "#f2c9a0", "other": "#a0a0a0"}
+        for who, (x, y) in palms:
+            ax.add_patch(
+                Circle((x, y), p.palm_radius, facecolor=colours[who], edgecolor="black", zorder=3)
             )
-        )
+            ax.text(x, y, who[0].upper(), ha="center", va="center", fontsize=7, zorder=4)
         ax.set_xlim(-0.03, p.table_width + 0.03)
         ax.set_ylim(-0.03, p.table_depth + 0.03)
         ax.set_aspect("equal")
@@ -455,6 +465,8 @@ class TabletopEpisode:
         self._h = world._h
         self._ha = world._ha
         self._areas = world._areas
+        self._bound = p.box_speed_bound
+        self._reach = p.box_speed_bound * p.control_period
         try:
             palm, red, blue = (_point(q, "placement") for q in placement.points)
         except ValueError:
@@ -475,6 +487,10 @@ class TabletopEpisode:
         self._idle, _ = self._palm_body(rest)
         self._boxes = (self._box_body(red), self._box_body(blue))
         self._grasp: tuple[int, pymunk.PivotJoint] | None = None
+        self._pos = self._read()  # (palm, red, blue) positions, refreshed after every step
+
+    def _read(self):
+        return (self._palm.position, self._boxes[RED].position, self._boxes[BLUE].position)
 
     def _palm_body(self, position):
         p = self.world.params
@@ -522,10 +538,11 @@ class TabletopEpisode:
 
     def frame(self) -> Frame:
         """True positions now: the acting palm and the two box centres, arrays of shape (2,)."""
+        palm, red, blue = self._pos
         return {
-            "palm": np.array(self._palm.position, dtype=float),
-            "red_box": np.array(self._boxes[RED].position, dtype=float),
-            "blue_box": np.array(self._boxes[BLUE].position, dtype=float),
+            "palm": np.array(palm, dtype=float),
+            "red_box": np.array(red, dtype=float),
+            "blue_box": np.array(blue, dtype=float),
         }
 
     @property
@@ -539,56 +556,87 @@ class TabletopEpisode:
         """One control period of ``action`` (``None``: stand still, grasp kept); ends early at
         the physics step where behavior ``stop_on``'s goal holds. Returns the goal flags
         latched over the period, bool array of shape (4,)."""
-        self._drive.control.position = self._target(action)
-        space, dt = self._space, self._dt
         red, blue = self._boxes
-        (mx, my), (cx, cy) = self._areas
-        ha = self._ha
+        (px, py), (rx, ry), (bx, by) = _, r0, b0 = self._pos
+        self._drive.control.position = self._target(action, px, py, rx, ry, bx, by)
+        # Goal checks every physics step, for each box that can reach an area this period (a box
+        # farther than box_speed_bound * period from both cannot; verified below).
+        reach = self._reach
+        watch_r = self._outside(rx, ry) <= reach
+        watch_b = self._outside(bx, by) <= reach
+        space, dt, n = self._space, self._dt, self._substeps
         f0 = f1 = f2 = f3 = False
-        for _ in range(self._substeps):
-            space.step(dt)
-            self._n += 1
-            rx, ry = red.position
-            bx, by = blue.position
-            g0 = abs(rx - mx) <= ha and abs(ry - my) <= ha
-            g1 = abs(rx - cx) <= ha and abs(ry - cy) <= ha
-            g2 = abs(bx - mx) <= ha and abs(by - my) <= ha
-            g3 = abs(bx - cx) <= ha and abs(by - cy) <= ha
-            f0, f1, f2, f3 = f0 or g0, f1 or g1, f2 or g2, f3 or g3
-            if stop_on is not None and (g0, g1, g2, g3)[stop_on]:
-                break
+        g0 = g1 = g2 = g3 = False
+        if not (watch_r or watch_b):
+            for _ in range(n):
+                space.step(dt)
+            k = n
+        else:
+            (mx, my), (cx, cy) = self._areas
+            ha = self._ha
+            for k in range(1, n + 1):  # noqa: B007 (k is the steps taken)
+                space.step(dt)
+                if watch_r:
+                    rx, ry = red.position
+                    g0 = abs(rx - mx) <= ha and abs(ry - my) <= ha
+                    g1 = abs(rx - cx) <= ha and abs(ry - cy) <= ha
+                    f0, f1 = f0 or g0, f1 or g1
+                if watch_b:
+                    bx, by = blue.position
+                    g2 = abs(bx - mx) <= ha and abs(by - my) <= ha
+                    g3 = abs(bx - cx) <= ha and abs(by - cy) <= ha
+                    f2, f3 = f2 or g2, f3 or g3
+                if stop_on is not None and (g0, g1, g2, g3)[stop_on]:
+                    break
+        self._n += k
         self.time = self._n * dt
+        self._pos = pos = self._read()
+        limit = self._bound * k * dt + 1e-9
+        for now, start, watched in ((pos[1], r0, watch_r), (pos[2], b0, watch_b)):
+            if not watched and math.hypot(now[0] - start[0], now[1] - start[1]) > limit:
+                raise RuntimeError(
+                    "tabletop: a box moved faster than box_speed_bound; its goal checks were "
+                    "skipped on that assumption (raise box_speed_bound)"
+                )
         return np.array((f0, f1, f2, f3), dtype=bool)
 
-    def _target(self, action: int | None) -> tuple[float, float]:
-        """Where the palm servos to during this period (clamped inside the table)."""
+    def _outside(self, x: float, y: float) -> float:
+        """Chebyshev distance from a box centre at (x, y) to the nearer area (0 inside)."""
+        (mx, my), (cx, cy) = self._areas
+        return max(
+            min(max(abs(x - mx), abs(y - my)), max(abs(x - cx), abs(y - cy))) - self._ha, 0.0
+        )
+
+    def _target(self, action, px, py, rx, ry, bx, by) -> tuple[float, float]:
+        """Where the palm servos to during this period (clamped inside the table), given the
+        palm (px, py) and the box centres (rx, ry) and (bx, by) now."""
         p = self.world.params
-        px, py = self._palm.position
         if action is None:
             return (px, py)
         action = int(action)
         if action in (REACH_RED, REACH_BLUE):
             self._release()
             box = RED if action == REACH_RED else BLUE
-            tx, ty = self._reach_target(px, py, box)
+            centres = ((rx, ry), (bx, by))
+            tx, ty = self._reach_target(px, py, centres[box], centres[1 - box])
         elif action in (PULL_TO_MAGENTA, PULL_TO_CYAN):
             ax, ay = self._areas[MAGENTA if action == PULL_TO_MAGENTA else CYAN]
             if self._grasp is None:
-                self._try_grasp(px, py)
+                self._try_grasp(px, py, ((rx, ry), (bx, by)))
             if self._grasp is None:
                 tx, ty = ax, ay
             else:
-                bx, by = self._boxes[self._grasp[0]].position
-                tx, ty = ax + (px - bx), ay + (py - by)
+                gx, gy = ((rx, ry), (bx, by))[self._grasp[0]]
+                tx, ty = ax + (px - gx), ay + (py - gy)
         else:
             raise ValueError(f"tabletop: unknown action {action!r} (0..3)")
         r = p.palm_radius
         return (min(max(tx, r), p.table_width - r), min(max(ty, r), p.table_depth - r))
 
-    def _try_grasp(self, px: float, py: float) -> None:
+    def _try_grasp(self, px: float, py: float, centres) -> None:
         p = self.world.params
-        for i, body in enumerate(self._boxes):  # red first
-            bx, by = body.position
+        for i, (bx, by) in enumerate(centres):  # red first
+            body = self._boxes[i]
             if _box_dist(px, py, bx, by, self._h) - p.palm_radius <= p.touch_tol:
                 joint = pymunk.PivotJoint(self._palm, body, (px, py))
                 joint.collide_bodies = False
@@ -601,13 +649,13 @@ class TabletopEpisode:
             self._space.remove(self._grasp[1])
             self._grasp = None
 
-    def _reach_target(self, px: float, py: float, box: int) -> tuple[float, float]:
+    def _reach_target(self, px: float, py: float, box, other) -> tuple[float, float]:
         """The next point on the way to contact with ``box``: the contact point (palm centre one
         radius out from the box's nearest point) or a carrot along the detour around the other
         box, one period's travel plus the servo's slack ahead."""
         p = self.world.params
         h, r = self._h, p.palm_radius
-        bx, by = self._boxes[box].position
+        bx, by = box
         qx, qy = min(max(px, bx - h), bx + h), min(max(py, by - h), by + h)  # nearest point
         ux, uy = px - qx, py - qy
         n = math.hypot(ux, uy)
@@ -615,7 +663,7 @@ class TabletopEpisode:
             ux, uy = px - bx, py - by
             n = math.hypot(ux, uy) or 1.0
         gx, gy = qx + r * ux / n, qy + r * uy / n
-        ox, oy = self._boxes[1 - box].position
+        ox, oy = other
         # Obstacle: the other box grown by the palm radius and a margin, shrunk if needed so
         # that neither end of the path lies inside it.
         e = h + r + p.detour_margin
@@ -682,13 +730,22 @@ def _hits(px, py, gx, gy, ox, oy, e) -> bool:
 
 def _detour(px, py, gx, gy, ox, oy, e):
     """The shortest path from p to g around the square of half-side ``e`` at (ox, oy): via one
-    corner or two adjacent ones. A list of points (p first, g last), or ``None``."""
-    corners = ((ox - e, oy - e), (ox + e, oy - e), (ox + e, oy + e), (ox - e, oy + e))
-    ee = e - 1e-7
-    from_p = [not _hits(px, py, cx, cy, ox, oy, ee) for cx, cy in corners]
-    to_g = [not _hits(cx, cy, gx, gy, ox, oy, ee) for cx, cy in corners]
+    corner or two adjacent ones. A list of points (p first, g last), or ``None``.
+
+    A segment ending at a corner crosses the square's interior exactly when its other end lies
+    strictly inside the quadrant that opens from that corner over the square."""
+    corners = ((-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0))  # counter-clockwise
+    pts = [(ox + sx * e, oy + sy * e) for sx, sy in corners]
+    from_p = [
+        not ((px - cx) * sx < 0.0 and (py - cy) * sy < 0.0)
+        for (cx, cy), (sx, sy) in zip(pts, corners, strict=True)
+    ]
+    to_g = [
+        not ((gx - cx) * sx < 0.0 and (gy - cy) * sy < 0.0)
+        for (cx, cy), (sx, sy) in zip(pts, corners, strict=True)
+    ]
     best, best_len = None, math.inf
-    for i, (cx, cy) in enumerate(corners):
+    for i, (cx, cy) in enumerate(pts):
         if not from_p[i]:
             continue
         a = math.hypot(cx - px, cy - py)
@@ -698,7 +755,7 @@ def _detour(px, py, gx, gy, ox, oy, e):
                 best, best_len = [(px, py), (cx, cy), (gx, gy)], length
         for j in ((i + 1) % 4, (i + 3) % 4):
             if to_g[j]:
-                dx, dy = corners[j]
+                dx, dy = pts[j]
                 length = a + 2 * e + math.hypot(gx - dx, gy - dy)
                 if length < best_len:
                     best, best_len = [(px, py), (cx, cy), (dx, dy), (gx, gy)], length
