@@ -10,7 +10,9 @@ and holds a resting one against any smaller push.
 API (everything a world needs, nothing more):
 
 - ``new_space(collision_slop)``: an empty gravity-free space.
-- ``static_segment(space, a, b, radius, elasticity, friction)``: one wall piece.
+- ``static_segment(space, a, b, radius, elasticity, friction)``: one thin wall piece.
+- ``static_box(space, (x0, y0), (x1, y1), elasticity, friction)``: a solid wall block with
+  square corners; make walls thick (several ball radii) so a fast body cannot tunnel through.
 - ``dynamic_circle(space, position, radius, mass, elasticity, friction)`` and
   ``dynamic_box(space, position, size, mass, elasticity, friction)``: ``(body, shape)``.
 - ``add_drive(space, body, max_force, max_torque, turn_rate)``: a ``Drive``; call
@@ -56,6 +58,23 @@ def static_segment(
     seg.friction = friction
     space.add(seg)
     return seg
+
+
+def static_box(
+    space: pymunk.Space,
+    low: tuple[float, float],
+    high: tuple[float, float],
+    elasticity: float,
+    friction: float,
+) -> pymunk.Poly:
+    """A solid axis-aligned wall block from corner ``low`` to corner ``high`` on the static
+    body (square corners, unlike a segment's round caps)."""
+    (x0, y0), (x1, y1) = low, high
+    box = pymunk.Poly(space.static_body, [(x0, y0), (x1, y0), (x1, y1), (x0, y1)], radius=0.0)
+    box.elasticity = elasticity
+    box.friction = friction
+    space.add(box)
+    return box
 
 
 def _add_dynamic(space, body, shape, position, elasticity, friction):
