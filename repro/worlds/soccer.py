@@ -1,0 +1,648 @@
+"""The soccer world of the paper's section III (two robots and a ball, seen from above)."""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from repro.worlds import geometry
+from repro.worlds.base import Behavior, Frame, Placement, Variable
+
+BEHAVIORS = (
+    Behavior("approach_ball", ("d_b",)),
+    Behavior("approach_goal", ("d_g",)),
+    Behavior("approach_teammate", ("d_r",)),
+    Behavior("shoot", ("d_b", "d_g", "theta_bg")),
+    Behavior("pass", ("d_b", "d_r", "theta_br")),
+)
+ACTIONS = ("to_goal", "to_teammate", "ball_to_goal", "ball_to_teammate")
+TO_GOAL, TO_TEAMMATE, BALL_TO_GOAL, BALL_TO_TEAMMATE = range(4)
+APPROACH_BALL, APPROACH_GOAL, APPROACH_TEAMMATE, SHOOT, PASS = range(5)
+ACTORS = ("learner", "other")
+
+
+@dataclass(frozen=True)
+class SoccerParams:
+    """Parameters of the soccer world (metres, seconds, kilograms, radians)."""
+
+    field_length: float = 6.0  # x extent of the walled field
+    field_width: float = 4.0  # y extent of the walled field
+    goal_low: float = 1.3  # lower post of the goal mouth in the right wall (y)
+    goal_high: float = 2.7  # upper post of the goal mouth (y)
+    goal_depth: float = 0.4  # depth of the goal box behind the right wall (x)
+    goal_point: tuple[float, float] = (6.0, 2.0)  # the goal for distances and angles
+    shoot_target: tuple[float, float] = (6.25, 2.0)  # where ball_to_goal pushes the ball
+    wall_thickness: float = 0.5  # walls are solid blocks this thick (no tunnelling)
+    elasticity: float = 0.5  # of every shape; pymunk multiplies the two shapes' values
+    surface_friction: float = 0.3  # Coulomb friction of every shape against another
+    ball_radius: float = 0.11
+    ball_mass: float = 0.45
+    ball_mu: float = 0.05  # rolling friction: force cap mu * m * g to the floor
+    robot_radius: float = 0.25
+    robot_mass: float = 20.0
+    robot_speed: float = 1.0  # top speed of the omni-directional drive, m/s
+    robot_force: float = 400.0  # drive force cap, N
+    idle_force: float = 2000.0  # brake force cap of the robot standing still, N
+    robot_torque: float = 200.0  # heading torque cap, N m
+    robot_turn_rate: float = 6.0  # heading turn rate cap, rad/s
+    collision_slop: float = 0.005  # allowed overlap of shapes, m
+    solver_iterations: int = 10  # pymunk solver passes per step
+    physics_dt: float = 1.0 / 30.0  # longest physics step, s (a period is whole substeps)
+    control_period: float = 0.2  # one action decision / observation step, s
+    episode_steps: int = 100  # default episode length, control periods
+    bins: int = 11  # default bins of every state variable
+    distance_max: float = 7.2  # range of d_b, d_g, d_r is [0, distance_max] (field diagonal)
+    ball_gap: float = 0.05  # approach_ball: robot-ball surface gap at most this
+    goal_radius: float = 0.7  # approach_goal: robot centre within this of goal_point
+    teammate_gap: float = 0.1  # approach_teammate: robot-robot surface gap at most this
+    pass_gap: float = 0.05  # pass: ball-teammate surface gap at most this
+    cell_x: tuple[float, ...] = (1.0, 3.0, 5.0)  # evaluation cell centres (x)
+    cell_y: tuple[float, ...] = (2.0 / 3.0, 2.0, 10.0 / 3.0)  # evaluation cell centres (y)
+    jitter: float = 0.3  # random starts: uniform offset of each cell centre, up to this
+    observation_sigma: float = 0.05  # observer's Gaussian position noise, m
+    push_tolerance: float = 0.2  # push only within this angle of the line behind the ball
+    approach_gap: float = 0.04  # gap to the ball kept at the staging point behind it
+    orbit_gap: float = 0.15  # extra clearance when circling around the ball
+    lateral_gain: float = 3.0  # sideways correction while pushing, (m/s) per m off the line
+    wall_margin: float = 0.02  # staging points are kept this far from the walls
+    avoid_gap: float = 0.15  # gap kept to the standing robot when driving past it
+    avoid_range: float = 1.2  # the standing robot is avoided when closer than this, m
+
+
+def _wrap(a: float) -> float:
+    """Angle ``a`` wrapped to [-pi, pi)."""
+    return (a + math.pi) % (2.0 * math.pi) - math.pi
+
+
+def _angle_between(ux: float, uy: float, vx: float, vy: float) -> float:
+    """Absolute angle in [0, pi] between vectors u and v (0 when either is zero)."""
+    return abs(math.atan2(ux * vy - uy * vx, ux * vx + uy * vy))
+
+
+class SoccerWorld:
+    """Two omni-directional robots and a ball on a walled 6 x 4 m field with one goal.
+
+    ## Description
+    The soccer world of Takahashi, Tamura & Asada, "Mutual Development of Behavior Acquisition
+    and Recognition based on Value System" (section III), simulated top-down with pymunk rigid
+    bodies (``repro.worlds.geometry``). Two robots: the learner and the other robot, which is the
+    learner's teammate and the demonstrator. One robot acts at a time; the other stands still.
+    No kicker: a robot moves the ball by pushing it. Every episode is built in a fresh
+    ``pymunk.Space`` (Chipmunk keeps solver state that an in-place reset would not clear).
+
+    ## Bodies and units
+    Metres, seconds, kilograms. Field x in [0, 6], y in [0, 4], walled; the goal mouth is the
+    gap y in [1.3, 2.7] of the right wall (x = 6) with a walled goal box 0.4 m deep behind it;
+    goal point (6, 2). Ball: disc r = 0.11, m = 0.45, rolling friction as floor joints with cap
+    ``mu m g``, mu = 0.05, so a ball at 1 m/s rolls about 1 m. Robots: discs r = 0.25, m = 20,
+    driven by a kinematic control body (velocity up to 1.0 m/s, drive force cap 400 N) and with a
+    heading, turned toward where the robot watches. Elasticity 0.5 of every shape (pymunk uses
+    the product of the two), collision slop 0.005 m, physics step 1/30 s: a control period of
+    0.2 s is 6 substeps.
+
+    ## Actions
+    Closed-loop controllers, recomputed at the start of every control period (0.2 s):
+
+    | index | name               | what it does                                                    |
+    |-------|--------------------|-----------------------------------------------------------------|
+    | 0     | `to_goal`          | drive to the goal point, watching it                            |
+    | 1     | `to_teammate`      | drive to the teammate, watching it                              |
+    | 2     | `ball_to_goal`     | get behind the ball, on its side away from (6.25, 2), circling  |
+    |       |                    | around it, then push it there while within 0.2 rad of the line  |
+    |       |                    | behind it, correcting sideways drift; watching the goal         |
+    | 3     | `ball_to_teammate` | the same, pushing the ball to the teammate                      |
+
+    Where the staging point behind the ball lies outside the field (ball near a wall), the push
+    direction turns toward parallel with that wall, so the ball is not pinned against it.
+    ``None`` makes the actor stand still.
+
+    ## State variables
+    From the acting robot's own view (the frame's ``demonstrator``), 11 bins each:
+
+    | name       | meaning                                                     | range       |
+    |------------|-------------------------------------------------------------|-------------|
+    | `d_b`      | centre distance to the ball                                 | [0, 7.2] m  |
+    | `d_g`      | centre distance to the goal point (6, 2)                    | [0, 7.2] m  |
+    | `d_r`      | centre distance to the teammate                             | [0, 7.2] m  |
+    | `theta_bg` | angle between the bearings to the ball and to the goal      | [0, pi] rad |
+    | `theta_br` | angle between the bearings to the ball and to the teammate  | [0, pi] rad |
+
+    ## Behaviors and goal predicates
+    Checked at every physics substep, on positions only:
+
+    | behavior            | variables             | goal holds when                          |
+    |---------------------|-----------------------|------------------------------------------|
+    | `approach_ball`     | d_b                   | robot-ball surface gap <= 0.05           |
+    | `approach_goal`     | d_g                   | robot centre within 0.7 of (6, 2)        |
+    | `approach_teammate` | d_r                   | robot-robot surface gap <= 0.1           |
+    | `shoot`             | d_b, d_g, theta_bg    | ball centre inside the goal box          |
+    | `pass`              | d_b, d_r, theta_br    | ball-teammate surface gap <= 0.05        |
+
+    ## Starting state
+    A ``Placement`` gives (actor, ball, teammate) positions. Evaluation: the field in 3 x 3
+    cells with centres x in {1, 3, 5}, y in {2/3, 2, 10/3}; every ordered choice of three
+    distinct cells (504, fixed order, the same for either actor). Learning and demonstration:
+    three distinct random cells, each centre jittered uniformly by up to 0.3. Robots start at
+    rest, heading +x; the ball at rest. ``actor="learner"``: the learner acts from points[0]
+    and the other robot stands at points[2]; ``actor="other"``: the other robot acts from
+    points[0] and the learner watches, standing at points[2].
+
+    ## Episode end
+    Decided by the caller: the practiced behavior's goal (``step(action, stop_on=b)`` ends the
+    period at that substep), or ``episode_steps`` = 100 control periods (20 s).
+
+    ## Observer model
+    ``observe`` adds Gaussian noise (sigma 0.05 m) to every point of a frame that is already
+    in the demonstrator's view: its teammate is the observer.
+
+    ## Parameters
+    Every number above is a field of ``SoccerWorld.Params`` (``SoccerParams``).
+    """
+
+    Params = SoccerParams
+    name = "soccer"
+    frame_keys = ("demonstrator", "ball", "teammate")
+    behaviors = BEHAVIORS
+    actions = ACTIONS
+
+    def __init__(self, params: SoccerParams | None = None):
+        p = params if params is not None else SoccerParams()
+        self.params = p
+        self.control_period = float(p.control_period)
+        self.episode_steps = int(p.episode_steps)
+        self.substeps = max(1, math.ceil(p.control_period / p.physics_dt - 1e-9))
+        self.dt = p.control_period / self.substeps
+        dmax = float(p.distance_max)
+        self.variables = (
+            Variable("d_b", 0.0, dmax, p.bins),
+            Variable("d_g", 0.0, dmax, p.bins),
+            Variable("d_r", 0.0, dmax, p.bins),
+            Variable("theta_bg", 0.0, math.pi, p.bins),
+            Variable("theta_br", 0.0, math.pi, p.bins),
+        )
+        self._gx, self._gy = (float(v) for v in p.goal_point)
+        # goal thresholds as squared centre distances (plain floats: checked every substep)
+        rr, rb = p.robot_radius, p.ball_radius
+        self._ball_d2 = (rr + rb + p.ball_gap) ** 2
+        self._goal_d2 = p.goal_radius**2
+        self._mate_d2 = (2.0 * rr + p.teammate_gap) ** 2
+        self._pass_d2 = (rr + rb + p.pass_gap) ** 2
+        self._box = (p.field_length, p.field_length + p.goal_depth, p.goal_low, p.goal_high)
+        # where a robot centre can be: the field shrunk by its radius and a margin
+        m = rr + p.wall_margin
+        self._free = (m, p.field_length - m, m, p.field_width - m)
+        cells = [(x, y) for x in p.cell_x for y in p.cell_y]
+        self._cells = tuple((float(x), float(y)) for x, y in cells)
+
+    # ---- pure functions of a frame -------------------------------------------------------
+
+    def state_vars(self, frame: Frame) -> np.ndarray:
+        """``(d_b, d_g, d_r, theta_bg, theta_br)`` of ``frame``, shape (5,)."""
+        dx, dy = frame["demonstrator"]
+        bx, by = frame["ball"]
+        tx, ty = frame["teammate"]
+        return np.array(self._state_xy(float(dx), float(dy), float(bx), float(by),
+                                       float(tx), float(ty)))
+
+    def _state_xy(self, dx, dy, bx, by, tx, ty):
+        ubx, uby = bx - dx, by - dy
+        ugx, ugy = self._gx - dx, self._gy - dy
+        utx, uty = tx - dx, ty - dy
+        return (
+            math.hypot(ubx, uby),
+            math.hypot(ugx, ugy),
+            math.hypot(utx, uty),
+            _angle_between(ubx, uby, ugx, ugy),
+            _angle_between(ubx, uby, utx, uty),
+        )
+
+    def goals(self, frame: Frame) -> np.ndarray:
+        """Goal predicates of ``frame`` in ``behaviors`` order, bool array of shape (5,)."""
+        dx, dy = frame["demonstrator"]
+        bx, by = frame["ball"]
+        tx, ty = frame["teammate"]
+        return np.array(self._goals_xy(float(dx), float(dy), float(bx), float(by),
+                                       float(tx), float(ty)))
+
+    def _goals_xy(self, dx, dy, bx, by, tx, ty):
+        x0, x1, y0, y1 = self._box
+        return (
+            (bx - dx) ** 2 + (by - dy) ** 2 <= self._ball_d2,
+            (self._gx - dx) ** 2 + (self._gy - dy) ** 2 <= self._goal_d2,
+            (tx - dx) ** 2 + (ty - dy) ** 2 <= self._mate_d2,
+            x0 < bx <= x1 and y0 <= by <= y1,
+            (tx - bx) ** 2 + (ty - by) ** 2 <= self._pass_d2,
+        )
+
+    # ---- starts ----------------------------------------------------------------------------
+
+    def evaluation_placements(self, actor: str = "learner") -> list[Placement]:
+        """Every ordered (actor, ball, teammate) choice of three distinct cells, cells in
+        x-major order; the field is symmetric, so both actors get the same list."""
+        _check_actor(actor)
+        return [Placement(points=c) for c in itertools.permutations(self._cells, 3)]
+
+    def random_placement(self, rng: np.random.Generator, actor: str = "learner") -> Placement:
+        """Three distinct cells drawn with ``rng``, each centre jittered by up to ``jitter``."""
+        _check_actor(actor)
+        idx = rng.choice(len(self._cells), size=3, replace=False)
+        off = rng.uniform(-self.params.jitter, self.params.jitter, size=(3, 2))
+        points = tuple(
+            (self._cells[i][0] + float(o[0]), self._cells[i][1] + float(o[1]))
+            for i, o in zip(idx, off)
+        )
+        return Placement(points=points)
+
+    def new_episode(self, placement: Placement, actor: str = "learner") -> SoccerEpisode:
+        """A fresh rollout from ``placement`` in a new ``pymunk.Space``."""
+        _check_actor(actor)
+        return SoccerEpisode(self, placement, actor)
+
+    # ---- observer and expert ---------------------------------------------------------------
+
+    def observe(self, frame: Frame, rng: np.random.Generator) -> Frame:
+        """``frame`` with independent Gaussian noise (``observation_sigma``) on every point,
+        drawn in ``frame_keys`` order."""
+        s = self.params.observation_sigma
+        return {k: np.asarray(frame[k], dtype=float) + rng.normal(0.0, s, 2)
+                for k in self.frame_keys}
+
+    def expert_action(self, behavior: int, frame: Frame, phase: int) -> tuple[int, int]:
+        """The scripted expert: approach_goal = ``to_goal``, approach_teammate =
+        ``to_teammate``, shoot = ``ball_to_goal``, pass = ``ball_to_teammate``; approach_ball =
+        whichever push controller needs the shorter way round the ball, chosen at phase 0 and
+        kept (phase 1: ``ball_to_goal``, phase 2: ``ball_to_teammate``)."""
+        if behavior == APPROACH_GOAL:
+            return TO_GOAL, phase
+        if behavior == APPROACH_TEAMMATE:
+            return TO_TEAMMATE, phase
+        if behavior == SHOOT:
+            return BALL_TO_GOAL, phase
+        if behavior == PASS:
+            return BALL_TO_TEAMMATE, phase
+        if behavior != APPROACH_BALL:
+            raise ValueError(f"no behavior {behavior} in soccer")
+        if phase == 0:
+            dx, dy = (float(v) for v in frame["demonstrator"])
+            bx, by = (float(v) for v in frame["ball"])
+            tx, ty = (float(v) for v in frame["teammate"])
+            tgx, tgy = self.params.shoot_target
+            cost = []
+            for target in ((tgx, tgy), (tx, ty)):
+                ux, uy = self._push_direction(bx, by, *target, dx, dy)
+                # angle still to go round the ball to reach the staging point behind it
+                cost.append(abs(_wrap(math.atan2(-uy, -ux) - math.atan2(dy - by, dx - bx))))
+            phase = 1 if cost[0] <= cost[1] else 2
+        return (BALL_TO_GOAL if phase == 1 else BALL_TO_TEAMMATE), phase
+
+    # ---- controllers -----------------------------------------------------------------------
+
+    def _push_direction(self, bx, by, tx, ty, px, py):
+        """Unit direction to push the ball from (bx, by) toward (tx, ty), turned toward
+        parallel with a wall where the staging point behind the ball would be outside."""
+        p = self.params
+        ux, uy = tx - bx, ty - by
+        n = math.hypot(ux, uy)
+        if n < 1e-9:  # ball on the target: push it the way the robot faces it
+            ux, uy = bx - px, by - py
+            n = math.hypot(ux, uy) or 1.0
+        ux, uy = ux / n, uy / n
+        reach = p.robot_radius + p.ball_radius + p.approach_gap
+        x0, x1, y0, y1 = self._free
+        sx = 1.0 if ux >= 0.0 else -1.0
+        sy = 1.0 if uy >= 0.0 else -1.0
+        # staging point s = b - u * reach must satisfy x0 <= s_x <= x1 and y0 <= s_y <= y1
+        turned = False
+        if bx - ux * reach > x1:  # need u_x >= (bx - x1)/reach; at most parallel (0)
+            ux, turned = max(ux, min(0.0, (bx - x1) / reach)), True
+        elif bx - ux * reach < x0:
+            ux, turned = min(ux, max(0.0, (bx - x0) / reach)), True
+        if turned:
+            uy = sy * math.sqrt(max(0.0, 1.0 - ux * ux))
+            if uy == 0.0 and ux == 0.0:
+                uy = 1.0 if by < 0.5 * p.field_width else -1.0
+        turned = False
+        if by - uy * reach > y1:
+            uy, turned = max(uy, min(0.0, (by - y1) / reach)), True
+        elif by - uy * reach < y0:
+            uy, turned = min(uy, max(0.0, (by - y0) / reach)), True
+        if turned:
+            if ux == 0.0:
+                sx = 1.0 if bx < 0.5 * p.field_length else -1.0
+            elif ux < 0.0:
+                sx = -1.0
+            ux = sx * math.sqrt(max(0.0, 1.0 - uy * uy))
+        return ux, uy
+
+    def _goto(self, px, py, qx, qy):
+        """Velocity toward (qx, qy) at top speed, slowing so as to arrive within a period."""
+        ex, ey = qx - px, qy - py
+        d = math.hypot(ex, ey)
+        if d < 1e-9:
+            return 0.0, 0.0
+        v = min(self.params.robot_speed, d / self.control_period)
+        return ex / d * v, ey / d * v
+
+    def _clamp(self, x, y):
+        x0, x1, y0, y1 = self._free
+        return min(max(x, x0), x1), min(max(y, y0), y1)
+
+    def _avoid(self, px, py, vx, vy, ox, oy, target_d):
+        """Velocity (vx, vy) turned, at the same speed, so as to pass the standing robot at
+        (ox, oy) with a gap of ``avoid_gap`` instead of running into it on the way to a point
+        ``target_d`` away."""
+        p = self.params
+        speed = math.hypot(vx, vy)
+        if speed < 1e-9:
+            return vx, vy
+        cx, cy = ox - px, oy - py
+        d = math.hypot(cx, cy)
+        clear = 2.0 * p.robot_radius + p.avoid_gap
+        ahead = (cx * vx + cy * vy) / speed
+        if ahead <= 0.0 or d > p.avoid_range + clear:
+            return vx, vy
+        lateral = (vx * cy - vy * cx) / speed  # > 0: the obstacle is left of the path
+        if abs(lateral) >= clear or ahead - clear > target_d:
+            return vx, vy
+        # pass it on the side the path leans to, unless a wall closes that side
+        side = -1.0 if lateral >= 0.0 else 1.0
+        ux, uy = cx / d, cy / d
+        if not self._inside(ox - side * uy * clear, oy + side * ux * clear):
+            side = -side
+        off = math.asin(min(1.0, clear / d))
+        heading = math.atan2(cy, cx) + side * off
+        return speed * math.cos(heading), speed * math.sin(heading)
+
+    def _inside(self, x, y):
+        x0, x1, y0, y1 = self._free
+        return x0 <= x <= x1 and y0 <= y <= y1
+
+    def _via(self, bx, by, tx, ty, ox, oy):
+        """Where to push the ball from b toward t when the standing robot at o is in the way:
+        a point beside o (on the side the ball's line passes, unless a wall closes it), else
+        t itself."""
+        p = self.params
+        lx, ly = tx - bx, ty - by
+        n = math.hypot(lx, ly)
+        if n < 1e-9:
+            return tx, ty
+        lx, ly = lx / n, ly / n
+        cx, cy = ox - bx, oy - by
+        along = cx * lx + cy * ly
+        lateral = lx * cy - ly * cx  # > 0: the robot is left of the ball's line
+        contact = p.robot_radius + p.ball_radius
+        if along <= 0.0 or along >= n or abs(lateral) >= contact + p.avoid_gap:
+            return tx, ty
+        side = -1.0 if lateral >= 0.0 else 1.0
+        off = contact + 2.0 * p.avoid_gap
+        vx, vy = ox - side * ly * off, oy + side * lx * off
+        x0, x1, y0, y1 = self._free
+        r = p.ball_radius + p.wall_margin
+        if not (r <= vx <= p.field_length - r and r <= vy <= p.field_width - r):
+            vx, vy = ox + side * ly * off, oy - side * lx * off
+        return vx, vy
+
+    def _push(self, px, py, bx, by, tx, ty, ox, oy):
+        """Velocity of the push controller: robot at p, ball at b, target t, the standing
+        robot at o (avoided on the way behind the ball, not while pushing)."""
+        p = self.params
+        ux, uy = self._push_direction(bx, by, tx, ty, px, py)
+        contact = p.robot_radius + p.ball_radius
+        reach = contact + p.approach_gap
+        wx, wy = px - bx, py - by
+        dist = math.hypot(wx, wy)
+        delta = _wrap(math.atan2(-uy, -ux) - math.atan2(wy, wx))
+        if abs(delta) <= p.push_tolerance and dist <= reach + p.orbit_gap:
+            # behind the ball: push along u, steering back onto the line behind it
+            nx, ny = -uy, ux
+            lateral = wx * nx + wy * ny
+            vx = p.robot_speed * ux - p.lateral_gain * lateral * nx
+            vy = p.robot_speed * uy - p.lateral_gain * lateral * ny
+            s = math.hypot(vx, vy)
+            if s > p.robot_speed:
+                vx, vy = vx / s * p.robot_speed, vy / s * p.robot_speed
+            return vx, vy
+        rho = contact + p.orbit_gap
+        if dist > rho and abs(delta) <= math.acos(min(1.0, rho / dist)) + p.push_tolerance:
+            # the straight way to the staging point passes clear of the ball
+            qx, qy = self._clamp(bx - ux * reach, by - uy * reach)
+            vx, vy = self._goto(px, py, qx, qy)
+            return self._avoid(px, py, vx, vy, ox, oy, math.hypot(qx - px, qy - py))
+        # circle round the ball, on the side that is shorter
+        side = 1.0 if delta >= 0.0 else -1.0
+        phi = math.atan2(wy, wx)
+        if dist > rho:
+            phi += side * math.acos(rho / dist)  # tangent point of the orbit circle
+        phi += side * min(abs(delta), 0.8)
+        qx, qy = self._clamp(bx + rho * math.cos(phi), by + rho * math.sin(phi))
+        ex, ey = qx - px, qy - py
+        d = math.hypot(ex, ey)
+        if d < 1e-9:
+            return 0.0, 0.0
+        vx, vy = ex / d * p.robot_speed, ey / d * p.robot_speed
+        return self._avoid(px, py, vx, vy, ox, oy, d)
+
+    def _control(self, action, px, py, bx, by, tx, ty):
+        """``(vx, vy, heading)`` of controller ``action`` for the actor at p."""
+        if action == TO_GOAL:
+            vx, vy = self._goto(px, py, self._gx, self._gy)
+            vx, vy = self._avoid(px, py, vx, vy, tx, ty, math.hypot(self._gx - px, self._gy - py))
+            return vx, vy, math.atan2(self._gy - py, self._gx - px)
+        if action == TO_TEAMMATE:
+            vx, vy = self._goto(px, py, tx, ty)
+            return vx, vy, math.atan2(ty - py, tx - px)
+        if action == BALL_TO_GOAL:
+            hx, hy = self.params.shoot_target
+            gx, gy = self._via(bx, by, hx, hy, tx, ty)
+        elif action == BALL_TO_TEAMMATE:
+            gx, gy = hx, hy = tx, ty
+        else:
+            raise ValueError(f"no action {action!r} in soccer (0..{len(ACTIONS) - 1} or None)")
+        vx, vy = self._push(px, py, bx, by, gx, gy, tx, ty)
+        return vx, vy, math.atan2(hy - py, hx - px)
+
+    # ---- picture ---------------------------------------------------------------------------
+
+    def draw(self, ax, frame: Frame, actor: str = "other") -> None:
+        """Draw field, walls, goal, ball and robots of ``frame`` on matplotlib axes ``ax``;
+        ``actor`` says whose robot the frame's ``demonstrator`` is (learner blue, other
+        magenta)."""
+        from matplotlib.patches import Circle, Rectangle
+
+        p = self.params
+        L, W, t = p.field_length, p.field_width, 0.1  # walls drawn 0.1 thick
+        ax.add_patch(Rectangle((0, 0), L, W, facecolor="#5a9e4b", edgecolor="none", zorder=0))
+        ax.add_patch(Rectangle((L, p.goal_low), p.goal_depth, p.goal_high - p.goal_low,
+                               facecolor="#e8e8e8", edgecolor="none", zorder=0))
+        wall = dict(facecolor="#404040", edgecolor="none", zorder=1)
+        for x, y, w, h in (
+            (-t, -t, L + 2 * t, t), (-t, W, L + 2 * t, t), (-t, 0, t, W),
+            (L, 0, t, p.goal_low), (L, p.goal_high, t, W - p.goal_high),
+            (L, p.goal_low - t, p.goal_depth + t, t), (L, p.goal_high, p.goal_depth + t, t),
+            (L + p.goal_depth, p.goal_low, t, p.goal_high - p.goal_low),
+        ):
+            ax.add_patch(Rectangle((x, y), w, h, **wall))
+        ax.plot([L / 2, L / 2], [0, W], color="white", lw=1, zorder=1)
+        colours = {"learner": "#1f77b4", "other": "#d62ad6"}
+        idle = "learner" if actor == "other" else "other"
+        for key, who in (("demonstrator", actor), ("teammate", idle)):
+            x, y = (float(v) for v in frame[key])
+            ax.add_patch(Circle((x, y), p.robot_radius, facecolor=colours[who],
+                                edgecolor="black", lw=1, zorder=2))
+            ax.text(x, y, who[0].upper(), ha="center", va="center", color="white",
+                    fontsize=8, zorder=3)
+        bx, by = (float(v) for v in frame["ball"])
+        ax.add_patch(Circle((bx, by), p.ball_radius, facecolor="#ff8c00", edgecolor="black",
+                            lw=0.8, zorder=4))
+        ax.set_xlim(-0.3, L + p.goal_depth + 0.3)
+        ax.set_ylim(-0.3, W + 0.3)
+        ax.set_aspect("equal")
+        ax.set_axis_off()
+
+
+class SoccerEpisode:
+    """One rollout of ``SoccerWorld`` in its own ``pymunk.Space`` (see the world's docstring).
+
+    ``space``, ``dt`` and ``substeps`` are public so a benchmark can time the bare physics."""
+
+    def __init__(self, world: SoccerWorld, placement: Placement, actor: str):
+        p = world.params
+        points = placement.points
+        if len(points) != 3:
+            raise ValueError(f"soccer placement needs 3 points, got {len(points)}")
+        self.world = world
+        self.actor = actor
+        self.dt = world.dt
+        self.substeps = world.substeps
+        self._n = 0
+        space = geometry.new_space(p.collision_slop, p.solver_iterations)
+        self.space = space
+        e, f = p.elasticity, p.surface_friction
+        self._build_walls(space, p)
+        (ax, ay), (bx, by), (tx, ty) = ((float(x), float(y)) for x, y in points)
+        self.ball, _ = geometry.dynamic_circle(
+            space, (bx, by), p.ball_radius, p.ball_mass, e, f)
+        geometry.add_floor_friction(space, self.ball, p.ball_mu)
+        robots = []
+        for (x, y), force in (((ax, ay), p.robot_force), ((tx, ty), p.idle_force)):
+            body, _ = geometry.dynamic_circle(space, (x, y), p.robot_radius, p.robot_mass, e, f)
+            robots.append(geometry.add_drive(
+                space, body, force, p.robot_torque, p.robot_turn_rate))
+        self._drive, self._idle_drive = robots
+        self.robot = self._drive.body  # the acting robot
+        self.idle = self._idle_drive.body  # the robot standing still
+        self._read = _position_reader(self.robot, self.ball, self.idle)
+
+    @staticmethod
+    def _build_walls(space, p):
+        L, W, t = p.field_length, p.field_width, p.wall_thickness
+        e, f = p.elasticity, p.surface_friction
+        x1 = L + p.goal_depth
+        lo, hi = p.goal_low, p.goal_high
+        for low, high in (
+            ((-t, -t), (x1 + t, 0.0)),  # bottom
+            ((-t, W), (x1 + t, W + t)),  # top
+            ((-t, 0.0), (0.0, W)),  # left
+            ((L, 0.0), (x1 + t, lo)),  # right, below the mouth, and the box's lower side
+            ((L, hi), (x1 + t, W)),  # right, above the mouth, and the box's upper side
+            ((x1, lo), (x1 + t, hi)),  # back of the goal box
+        ):
+            geometry.static_box(space, low, high, e, f)
+
+    @property
+    def time(self) -> float:
+        """Seconds simulated so far."""
+        return self._n * self.dt
+
+    def frame(self) -> Frame:
+        """True positions now: the actor (``demonstrator``), ``ball``, the idle robot
+        (``teammate``), each a float array of shape (2,)."""
+        return {
+            "demonstrator": np.array(self.robot.position, dtype=float),
+            "ball": np.array(self.ball.position, dtype=float),
+            "teammate": np.array(self.idle.position, dtype=float),
+        }
+
+    def step(self, action: int | None, stop_on: int | None = None) -> np.ndarray:
+        """One control period (see ``repro.worlds.base.Episode.step``)."""
+        w = self.world
+        if action is None:
+            self._drive.command(0.0, 0.0)
+        else:
+            robot = self.robot
+            px, py = robot.position
+            bx, by = self.ball.position
+            tx, ty = self.idle.position
+            vx, vy, heading = w._control(action, px, py, bx, by, tx, ty)
+            # the gear turns the shorter way: keep the commanded angle near the body's
+            heading = robot.angle + _wrap(heading - robot.angle)
+            self._drive.command(vx, vy, heading)
+        # The goal predicates of SoccerWorld._goals_xy, inlined (they run every substep) and
+        # kept as bits of one int: bit i is behavior i.
+        ball_d2, goal_d2, mate_d2, pass_d2 = w._ball_d2, w._goal_d2, w._mate_d2, w._pass_d2
+        gx, gy = w._gx, w._gy
+        x0, x1, y0, y1 = w._box
+        stop_bit = 0 if stop_on is None else 1 << stop_on
+        flags = 0
+        space_step, dt = self.space.step, self.dt
+        read = self._read
+        n = 0
+        for n in range(1, self.substeps + 1):  # noqa: B007 - n is the substeps run
+            space_step(dt)
+            px, py, bx, by, tx, ty = read()
+            f = 0
+            ex, ey = bx - px, by - py
+            if ex * ex + ey * ey <= ball_d2:
+                f = 1
+            ex, ey = gx - px, gy - py
+            if ex * ex + ey * ey <= goal_d2:
+                f |= 2
+            ex, ey = tx - px, ty - py
+            if ex * ex + ey * ey <= mate_d2:
+                f |= 4
+            if x0 < bx <= x1 and y0 <= by <= y1:
+                f |= 8
+            ex, ey = tx - bx, ty - by
+            if ex * ex + ey * ey <= pass_d2:
+                f |= 16
+            flags |= f
+            if f & stop_bit:
+                break
+        self._n += n
+        return _FLAGS[flags].copy()
+
+
+_FLAGS = tuple(np.array([(k >> i) & 1 for i in range(len(BEHAVIORS))], dtype=bool)
+               for k in range(1 << len(BEHAVIORS)))
+
+try:  # reading positions straight from Chipmunk is 2.5x cheaper than Body.position
+    from pymunk._chipmunk_cffi import lib as _chipmunk
+
+    _get_position = _chipmunk.cpBodyGetPosition
+except (ImportError, AttributeError):  # pragma: no cover - another pymunk layout
+    _get_position = None
+
+
+def _position_reader(a, b, c):
+    """A function returning the positions of bodies a, b, c as six floats."""
+    if _get_position is None:  # pragma: no cover
+        def read_public():
+            (ax, ay), (bx, by), (cx, cy) = a.position, b.position, c.position
+            return ax, ay, bx, by, cx, cy
+
+        return read_public
+    get, pa, pb, pc = _get_position, a._body, b._body, c._body
+
+    def read():
+        u, v, w = get(pa), get(pb), get(pc)
+        return u.x, u.y, v.x, v.y, w.x, w.y
+
+    return read
+
+
+def _check_actor(actor: str) -> None:
+    if actor not in ACTORS:
+        raise ValueError(f"actor must be 'learner' or 'other', got {actor!r}")
