@@ -1,0 +1,165 @@
+"""What a world costs, and whether its scripted expert can do every behavior.
+
+``world_benchmark`` times one macro-step (controller, physics substeps, goal checks at every
+substep) against the bare ``pymunk`` substeps of the same space, side by side in one process,
+and counts full-length rollouts per second on one core. ``expert_success`` runs the expert with
+execution noise from every evaluation placement. Both work for any registered world: the
+episode's ``pymunk.Space`` is found among its attributes, and its substeps are counted by
+watching ``space.step`` during one macro-step (or read from ``episode.dt`` and
+``episode.substeps`` when it has them).
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+from collections.abc import Sequence
+
+import numpy as np
+import pymunk
+
+from repro.worlds import make_world
+from repro.worlds.base import Episode, World
+from repro.worlds.expert import demonstrate
+
+
+def _space_of(episode: Episode) -> pymunk.Space:
+    space = getattr(episode, "space", None)
+    if isinstance(space, pymunk.Space):
+        return space
+    for value in vars(episode).values():
+        if isinstance(value, pymunk.Space):
+            return value
+    raise TypeError(f"{type(episode).__name__} holds no pymunk.Space attribute")
+
+
+def _substeps_of(episode: Episode, space: pymunk.Space) -> tuple[float, int]:
+    """``(dt, n)``: the physics step and how many of them one control period runs. Watches
+    ``space.step`` during one macro-step unless the episode states ``dt`` and ``substeps``."""
+    dt, n = getattr(episode, "dt", None), getattr(episode, "substeps", None)
+    if dt is not None and n is not None:
+        return float(dt), int(n)
+    seen: list[float] = []
+    original = space.step
+
+    def watched(step_dt: float) -> None:
+        seen.append(step_dt)
+        original(step_dt)
+
+    space.step = watched  # an instance attribute shadows the method for one period
+    try:
+        episode.step(None)
+    finally:
+        del space.step
+    if not seen:
+        raise TypeError(f"{type(episode).__name__}.step did not step its space")
+    return seen[0], len(seen)
+
+
+def _held_actions(rng: np.random.Generator, n_actions: int, steps: int) -> list[int]:
+    """A learner-like action sequence: random actions, each held 1 to 10 control periods."""
+    out: list[int] = []
+    while len(out) < steps:
+        out.extend([int(rng.integers(n_actions))] * int(rng.integers(1, 11)))
+    return out[:steps]
+
+
+def _side_by_side(world: World, placements, rng, steps: int) -> tuple[float, float]:
+    """Seconds spent in ``steps`` macro-steps and in the same number of bare physics
+    periods, alternating in the same spaces (each macro-step is followed by one bare period
+    of the scene it left, so both see the same contacts)."""
+    macro = bare = 0.0
+    clock = time.perf_counter
+    for placement in placements:
+        episode = world.new_episode(placement)
+        space = _space_of(episode)
+        dt, n = _substeps_of(episode, space)
+        step = space.step
+        for action in _held_actions(rng, len(world.actions), steps):
+            t0 = clock()
+            episode.step(action)
+            t1 = clock()
+            for _ in range(n):
+                step(dt)
+            t2 = clock()
+            macro += t1 - t0
+            bare += t2 - t1
+    return macro, bare
+
+
+def world_benchmark(
+    world_name: str,
+    repeats: int = 5,
+    placements: int = 8,
+    steps: int | None = None,
+    seed: int = 0,
+    params: dict | None = None,
+) -> dict:
+    """Cost of world ``world_name`` on one core, median over ``repeats``.
+
+    Returns ``{"world", "macro_step_us", "physics_us", "ratio", "rollouts_per_s", "substeps",
+    "repeats"}``: microseconds per macro-step and per bare physics period (its substeps
+    alone), their ratio, and rollouts of ``steps`` control periods (default the world's
+    ``episode_steps``, no early end) per second, each from a fresh episode; actions are random
+    and held for 1 to 10 periods, as a learner's are."""
+    world = make_world(world_name, params)
+    steps = world.episode_steps if steps is None else steps
+    every = world.evaluation_placements()
+    sample = [every[i] for i in np.linspace(0, len(every) - 1, placements).astype(int)]
+    probe = world.new_episode(sample[0])
+    _, substeps = _substeps_of(probe, _space_of(probe))
+    _side_by_side(world, sample[:1], np.random.default_rng(seed), steps)  # warm-up
+    macro_us, physics_us, ratios, rates = [], [], [], []
+    for r in range(repeats):
+        macro, bare = _side_by_side(world, sample, np.random.default_rng([seed, r]), steps)
+        n = len(sample) * steps
+        macro_us.append(macro / n * 1e6)
+        physics_us.append(bare / n * 1e6)
+        ratios.append(macro / bare)
+        rng = np.random.default_rng([seed, r, 1])
+        starts = [world.random_placement(rng) for _ in range(placements)]
+        plans = [_held_actions(rng, len(world.actions), steps) for _ in starts]
+        t0 = time.perf_counter()
+        for placement, plan in zip(starts, plans):
+            episode = world.new_episode(placement)
+            for action in plan:
+                episode.step(action)
+        rates.append(len(starts) / (time.perf_counter() - t0))
+    return {
+        "world": world_name,
+        "macro_step_us": statistics.median(macro_us),
+        "physics_us": statistics.median(physics_us),
+        "ratio": statistics.median(ratios),
+        "rollouts_per_s": statistics.median(rates),
+        "substeps": substeps,
+        "repeats": repeats,
+    }
+
+
+def expert_success(
+    world_name: str,
+    actor: str = "other",
+    behaviors: Sequence[str] | None = None,
+    seed: int = 0,
+    noise: float = 0.1,
+    every: int = 1,
+    params: dict | None = None,
+) -> dict[str, float]:
+    """Fraction of evaluation placements (every ``every``-th) from which the scripted expert,
+    with execution noise ``noise``, reaches each behavior's goal within the world's
+    ``episode_steps``; ``actor`` acting. Demonstration ``i`` of behavior ``b`` draws its noise
+    from ``default_rng([seed, b, i])``, so any single failure can be replayed."""
+    world = make_world(world_name, params)
+    names = [b.name for b in world.behaviors]
+    chosen = names if behaviors is None else list(behaviors)
+    placements = world.evaluation_placements(actor)
+    out = {}
+    for name in chosen:
+        b = names.index(name)
+        wins = [
+            demonstrate(world, b, placements[i], np.random.default_rng([seed, b, i]),
+                        noise=noise, actor=actor).success
+            for i in range(0, len(placements), every)
+        ]
+        out[name] = float(np.mean(wins))
+    return out
