@@ -239,6 +239,16 @@ def test_goal_check_skipping_changes_nothing(world):
                 assert all(np.array_equal(fa[key], fb[key]) for key in world.frame_keys)
 
 
+def test_frame_reads_the_space_even_when_stepped_outside(world):
+    # benchmarks/bench_world.py steps an episode's space between macro-steps.
+    ep = world.new_episode(Placement(((0.5, 0.218), NOMINAL_RED, NOMINAL_BLUE)))
+    ep.step(PULL_TO_CYAN)
+    for _ in range(6):
+        ep.space.step(ep.dt)
+    assert tuple(ep.frame()[BLUE]) == tuple(ep._boxes[1].position)
+    ep.step(PULL_TO_CYAN)  # and the next period starts from there
+
+
 # ---- actions -----------------------------------------------------------------------------
 
 

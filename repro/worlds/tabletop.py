@@ -460,8 +460,8 @@ class TabletopEpisode:
         self.actor = actor
         self.time = 0.0
         self._n = 0  # physics steps taken
-        self._dt = p.control_period / p.substeps
-        self._substeps = p.substeps
+        self.dt = self._dt = p.control_period / p.substeps  # physics step, seconds
+        self.substeps = self._substeps = p.substeps  # physics steps per control period
         self._h = world._h
         self._ha = world._ha
         self._areas = world._areas
@@ -474,7 +474,7 @@ class TabletopEpisode:
         rest = p.other_rest if actor == "learner" else p.learner_rest
 
         space = geometry.new_space(p.collision_slop, p.solver_iterations)
-        self._space = space
+        self.space = self._space = space  # this rollout's own pymunk.Space
         w, d, t = p.table_width, p.table_depth, p.wall_thickness
         for a, b in (
             ((-t, -t), (w + t, -t)),
@@ -487,10 +487,6 @@ class TabletopEpisode:
         self._idle, _ = self._palm_body(rest)
         self._boxes = (self._box_body(red), self._box_body(blue))
         self._grasp: tuple[int, pymunk.PivotJoint] | None = None
-        self._pos = self._read()  # (palm, red, blue) positions, refreshed after every step
-
-    def _read(self):
-        return (self._palm.position, self._boxes[RED].position, self._boxes[BLUE].position)
 
     def _palm_body(self, position):
         p = self.world.params
@@ -538,11 +534,10 @@ class TabletopEpisode:
 
     def frame(self) -> Frame:
         """True positions now: the acting palm and the two box centres, arrays of shape (2,)."""
-        palm, red, blue = self._pos
         return {
-            "palm": np.array(palm, dtype=float),
-            "red_box": np.array(red, dtype=float),
-            "blue_box": np.array(blue, dtype=float),
+            "palm": np.array(self._palm.position, dtype=float),
+            "red_box": np.array(self._boxes[RED].position, dtype=float),
+            "blue_box": np.array(self._boxes[BLUE].position, dtype=float),
         }
 
     @property
@@ -557,7 +552,9 @@ class TabletopEpisode:
         the physics step where behavior ``stop_on``'s goal holds. Returns the goal flags
         latched over the period, bool array of shape (4,)."""
         red, blue = self._boxes
-        (px, py), (rx, ry), (bx, by) = _, r0, b0 = self._pos
+        px, py = self._palm.position
+        rx, ry = r0 = red.position
+        bx, by = b0 = blue.position
         self._drive.control.position = self._target(action, px, py, rx, ry, bx, by)
         # Goal checks every physics step, for each box that can reach an area this period (a box
         # farther than box_speed_bound * period from both cannot; verified below).
@@ -590,10 +587,12 @@ class TabletopEpisode:
                     break
         self._n += k
         self.time = self._n * dt
-        self._pos = pos = self._read()
         limit = self._bound * k * dt + 1e-9
-        for now, start, watched in ((pos[1], r0, watch_r), (pos[2], b0, watch_b)):
-            if not watched and math.hypot(now[0] - start[0], now[1] - start[1]) > limit:
+        for body, (x0, y0), watched in ((red, r0, watch_r), (blue, b0, watch_b)):
+            if watched:
+                continue
+            x1, y1 = body.position
+            if math.hypot(x1 - x0, y1 - y0) > limit:
                 raise RuntimeError(
                     "tabletop: a box moved faster than box_speed_bound; its goal checks were "
                     "skipped on that assumption (raise box_speed_bound)"
