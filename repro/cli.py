@@ -66,8 +66,14 @@ def _load(protocol_path: str, overrides: tuple[str, ...], seeds=None, episodes=N
               help="Replace the results of a different protocol in --out.")
 @click.option("--no-plots", is_flag=True, help="Write the tables but not the figures.")
 @click.option("--quiet", is_flag=True, help="No progress bar.")
+@click.option("--executor", type=click.Choice(["local", "dask", "dask-local"]), default="local",
+              show_default=True, help="Local process pool, an existing Dask cluster "
+              "(--scheduler), or a Dask LocalCluster on 127.0.0.1 of --jobs workers.")
+@click.option("--scheduler", metavar="tcp://HOST:PORT", default=None,
+              help="Address of the Dask scheduler, with --executor dask.")
 @_user_errors
-def run(protocol, out, seeds, episodes, jobs, overrides, force, no_plots, quiet):
+def run(protocol, out, seeds, episodes, jobs, overrides, force, no_plots, quiet, executor,
+        scheduler):
     """Run every trial of PROTOCOL (a YAML file) and write tables and figures.
 
     Each finished trial is saved at once; running the same command again resumes where it
@@ -75,11 +81,13 @@ def run(protocol, out, seeds, episodes, jobs, overrides, force, no_plots, quiet)
     """
     from repro.experiment.runner import run_protocol
 
+    if executor == "dask" and not scheduler:
+        raise ReproError("--executor dask needs --scheduler tcp://HOST:PORT")
     proto = _load(protocol, overrides, seeds, episodes)
     out_dir = Path(out) if out else Path("results") / proto.name
     jobs = jobs or os.cpu_count() or 1
     run_protocol(proto, out_dir, jobs=jobs, force=force, progress=not quiet,
-                 command=sys.argv, plots=not no_plots)
+                 command=sys.argv, plots=not no_plots, executor=executor, scheduler=scheduler)
     click.echo(f"results in {out_dir}/ (summary.md, metrics.csv, figures/)")
 
 

@@ -134,8 +134,8 @@ DEMOS = {
 
 @pytest.fixture(scope="module")
 def models_file(tmp_path_factory):
-    from repro.experiment.runner import run_protocol
     from repro.experiment.protocol import protocol_from_data
+    from repro.experiment.runner import run_protocol
 
     out = tmp_path_factory.mktemp("m") / "run"
     proto = protocol_from_data({

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import pytest
+from pydantic import ValidationError
 
 from repro.errors import ReproError
 from repro.experiment.protocol import load_protocol, protocol_from_data
@@ -44,7 +45,7 @@ def test_good_protocol_loads_with_defaults_filled(tmp_path):
     assert p.learner.eta == 0.8 and p.learner.gamma == 0.9
     assert [(ph.kind, ph.episodes) for ph in p.conditions["observation"]] == [
         ("observe", 1), ("learn", 2)]
-    with pytest.raises(Exception):
+    with pytest.raises(ValidationError):
         p.learner.eta = 0.5  # frozen
 
 

@@ -282,7 +282,8 @@ def _parse_yaml(text: str, where: str) -> tuple[Any, dict]:
         line = f":{mark.line + 1}" if mark is not None else ""
         problem = exc.problem or exc.context or "invalid YAML"
         if "could not determine a constructor" in str(exc):
-            problem = f"tag {str(exc).split('tag')[-1].split()[0]} is not allowed (plain values only)"
+            tag = str(exc).split("tag")[-1].split()[0]
+            problem = f"tag {tag} is not allowed (plain values only)"
         raise ReproError(f"YAML: {problem}", f"{where}{line}") from None
     except yaml.reader.ReaderError as exc:
         line = text[: max(exc.position, 0)].count("\n") + 1

@@ -13,21 +13,17 @@ import fcntl
 import json
 import os
 import platform
-import queue
 import subprocess
 import sys
-import threading
 import time
-from collections.abc import Callable, Sequence
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
-from concurrent.futures.process import BrokenProcessPool
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 from repro.errors import Interrupted, ReproError
-from repro.experiment import storage
+from repro.experiment import executors, storage
 from repro.experiment.protocol import Protocol
-from repro.experiment.trial import TrialResult, evaluation_points, run_trial
+from repro.experiment.trial import TrialResult, evaluation_points
 
 METRIC_COLUMNS = (
     "condition", "seed", "episode", "own_episodes", "behavior",
@@ -36,7 +32,6 @@ METRIC_COLUMNS = (
 TRACE_COLUMNS = (
     "condition", "seed", "episode", "demo_behavior", "module", "step", "t", "value", "reliability",
 )
-WORKER_RETRIES = 2  # times a trial is resubmitted after its worker process died
 
 
 @dataclass(frozen=True)
@@ -144,99 +139,6 @@ class ResultsDir:
 
 
 # ---------------------------------------------------------------------------------------------
-# Executors: a local process pool (or inline for one job)
-
-
-def _init_worker(progress_queue) -> None:
-    global _PROGRESS
-    _PROGRESS = progress_queue
-
-
-_PROGRESS = None
-
-
-def _run_in_worker(protocol: Protocol, key: TrialKey) -> tuple[TrialKey, TrialResult]:
-    def report(n: int) -> None:
-        if _PROGRESS is not None:
-            _PROGRESS.put(n)
-
-    return key, run_trial(protocol, key.condition, key.seed, progress=report)
-
-
-def _single_thread_env() -> None:
-    # Each worker is one core's worth of work; numpy's own threads would only oversubscribe.
-    for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
-        os.environ.setdefault(var, "1")
-
-
-def run_local(
-    protocol: Protocol,
-    keys: Sequence[TrialKey],
-    jobs: int,
-    on_result: Callable[[TrialKey, TrialResult], None],
-    on_progress: Callable[[int], None],
-) -> None:
-    """Run ``keys`` on ``jobs`` processes (inline when 1), calling ``on_result`` in this
-    process as each trial finishes. A trial whose worker dies is resubmitted up to
-    ``WORKER_RETRIES`` times; then ``ReproError`` (finished trials are already saved)."""
-    if jobs <= 1:
-        for key in keys:
-            on_result(key, run_trial(protocol, key.condition, key.seed, progress=on_progress))
-        return
-    import multiprocessing as mp
-
-    _single_thread_env()
-    ctx = mp.get_context("spawn")
-    pending = list(keys)
-    failures: dict[TrialKey, int] = {}
-    while pending:
-        progress_q = ctx.Queue()
-        stop = threading.Event()
-
-        def drain() -> None:
-            while not stop.is_set():
-                try:
-                    on_progress(progress_q.get(timeout=0.1))
-                except queue.Empty:
-                    continue
-                except (EOFError, OSError):
-                    return
-
-        drainer = threading.Thread(target=drain, daemon=True)
-        drainer.start()
-        pool = ProcessPoolExecutor(max_workers=min(jobs, len(pending)), mp_context=ctx,
-                                   initializer=_init_worker, initargs=(progress_q,))
-        futures = {pool.submit(_run_in_worker, protocol, k): k for k in pending}
-        broken = False
-        try:
-            remaining = set(futures)
-            while remaining:
-                done, remaining = wait(remaining, return_when=FIRST_COMPLETED)
-                for fut in done:
-                    key = futures[fut]
-                    try:
-                        _, result = fut.result()
-                    except BrokenProcessPool:
-                        broken = True
-                        continue
-                    on_result(key, result)
-                    pending.remove(key)
-        finally:
-            pool.shutdown(wait=not broken, cancel_futures=True)
-            stop.set()
-            drainer.join()
-        if broken:
-            for key in pending:
-                failures[key] = failures.get(key, 0) + 1
-            worst = max(pending, key=lambda k: failures[k])
-            if failures[worst] > WORKER_RETRIES:
-                raise ReproError(
-                    f"a worker process died {failures[worst]} times running trial "
-                    f"{worst.stem} (killed or out of memory); finished trials are kept, rerun "
-                    "the same command to resume")
-
-
-# ---------------------------------------------------------------------------------------------
 # The whole run
 
 
@@ -271,9 +173,12 @@ def run_protocol(
     progress: bool = True,
     command: Sequence[str] | None = None,
     plots: bool = True,
+    executor: str = "local",
+    scheduler: str | None = None,
 ) -> Path:
     """Run every trial of ``protocol`` into ``out`` (resuming), then write the tables and
-    figures. Returns ``out``."""
+    figures. ``executor`` is ``local`` (a process pool of ``jobs``), ``dask`` (the cluster at
+    ``scheduler``) or ``dask-local`` (a LocalCluster of ``jobs`` workers). Returns ``out``."""
     from tqdm import tqdm
 
     started = time.time()
@@ -295,7 +200,12 @@ def run_protocol(
             bar.set_description(f"{protocol.name}: {finished[0]}/{len(keys)} trials done")
 
         try:
-            run_local(protocol, todo, jobs, on_result, bar.update)
+            if executor == "local":
+                executors.run_local(protocol, todo, jobs, on_result, bar.update)
+            else:
+                executors.run_dask(protocol, todo, on_result, bar.update,
+                                   scheduler=scheduler if executor == "dask" else None,
+                                   jobs=jobs, per_trial=per_trial)
         except KeyboardInterrupt:
             bar.close()
             raise Interrupted(
@@ -313,6 +223,7 @@ def run_protocol(
             "trials_run_now": len(todo),
             "trials_total": len(keys),
             "jobs": jobs,
+            "executor": executor,
             "started": _dt.datetime.fromtimestamp(started, _dt.timezone.utc).isoformat(),
             "seconds": round(time.time() - started, 3),
             "host": {"name": platform.node(), "machine": platform.machine(),

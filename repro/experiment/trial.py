@@ -143,7 +143,7 @@ class _Trial:
         module) with the states projected once, as they never change."""
         rng = seeds.stream(self.p.seed, None, seed_index, "evaluation_demos")
         demos = []
-        for j, m in enumerate(self.modules):
+        for j in range(len(self.modules)):
             for _ in range(self.p.evaluation.demonstrations):
                 x, flags, dt = self._watch(self.goal_col[j], rng)
                 states = [mod.project(x, flags[:, self.goal_col[i]])
@@ -276,7 +276,7 @@ class _Trial:
     def evaluate(self, episode: int, own: int, condition: str, seed: int, traces: bool):
         rows = []
         r = self.p.recognition
-        per_behavior: dict[int, list[tuple[float, float]]] = {j: [] for j in range(len(self.modules))}
+        per_behavior: dict[int, list] = {j: [] for j in range(len(self.modules))}
         trace_rows = []
         traced = set()
         for j_demo, dt, states in self.demos:

@@ -59,8 +59,9 @@ class Episode(Protocol):
 
     def step(self, action: int | None, stop_on: int | None = None) -> np.ndarray:
         """Run one control period with action index ``action`` (``None``: the actor stands
-        still); the controller is recomputed at the start of the period. Goal predicates are checked at every physics substep; if
-        ``stop_on`` (a behavior index) holds, the period ends at that substep.
+        still); the controller is recomputed at the start of the period. Goal predicates are
+        checked at every physics substep; if ``stop_on`` (a behavior index) holds, the period
+        ends at that substep.
 
         Returns a bool array of shape (n_behaviors,): which goal predicates held at any substep
         of this period (latched)."""

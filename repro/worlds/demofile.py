@@ -147,7 +147,8 @@ def _parse_line(line, where, world, behaviors) -> Demonstration:
                 and all(math.isfinite(v) for v in p)
             )
             if not ok:
-                raise ReproError(f"{place}.{k}: must be a point [x, y] of two finite numbers", where)
+                raise ReproError(f"{place}.{k}: must be a point [x, y] of two finite numbers",
+                                 where)
             frame[k] = np.array(p, dtype=float)
         times.append(float(t))
         frames.append(frame)

@@ -1,0 +1,158 @@
+"""Where trials run: inline, a local process pool, or a Dask cluster. Each executor calls
+``on_result`` in the driver process as trials finish; only the driver writes files, so workers
+need no shared filesystem."""
+
+from __future__ import annotations
+
+import os
+import queue
+import threading
+from collections.abc import Callable, Sequence
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
+
+from repro.errors import ReproError
+from repro.experiment.protocol import Protocol
+from repro.experiment.trial import TrialResult, run_trial
+
+WORKER_RETRIES = 2  # times a trial is resubmitted after its worker process died
+CONNECT_TIMEOUT = 30  # seconds to reach a Dask scheduler before giving up
+
+OnResult = Callable[[object, TrialResult], None]
+OnProgress = Callable[[int], None]
+
+_PROGRESS = None
+
+
+def _init_worker(progress_queue) -> None:
+    global _PROGRESS
+    _PROGRESS = progress_queue
+
+
+def _report(n: int) -> None:
+    if _PROGRESS is not None:
+        _PROGRESS.put(n)
+
+
+def _run_in_worker(protocol: Protocol, key) -> TrialResult:
+    return run_trial(protocol, key.condition, key.seed, progress=_report)
+
+
+def execute_trial(protocol: Protocol, condition: str, seed: int) -> TrialResult:
+    """The unit of work shipped to a Dask worker (a plain module-level function)."""
+    _single_thread_env()
+    return run_trial(protocol, condition, seed)
+
+
+def _single_thread_env() -> None:
+    # Each worker is one core's worth of work; numpy's own threads would only oversubscribe.
+    for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ.setdefault(var, "1")
+
+
+def run_inline(protocol: Protocol, keys: Sequence, on_result: OnResult,
+               on_progress: OnProgress) -> None:
+    """Run trials one after another in this process."""
+    for key in keys:
+        on_result(key, run_trial(protocol, key.condition, key.seed, progress=on_progress))
+
+
+def run_local(protocol: Protocol, keys: Sequence, jobs: int, on_result: OnResult,
+              on_progress: OnProgress) -> None:
+    """Run ``keys`` on ``jobs`` local processes (inline when 1). A trial whose worker dies is
+    resubmitted up to ``WORKER_RETRIES`` times; then ``ReproError`` (finished trials are
+    already saved by ``on_result``)."""
+    if jobs <= 1:
+        run_inline(protocol, keys, on_result, on_progress)
+        return
+    import multiprocessing as mp
+
+    _single_thread_env()
+    ctx = mp.get_context("spawn")  # no inherited threads or locks from the driver
+    pending = list(keys)
+    failures: dict = {}
+    while pending:
+        progress_q = ctx.Queue()
+        stop = threading.Event()
+
+        def drain(q=progress_q, stop=stop) -> None:
+            while not stop.is_set():
+                try:
+                    on_progress(q.get(timeout=0.1))
+                except queue.Empty:
+                    continue
+                except (EOFError, OSError, ValueError):
+                    return
+
+        drainer = threading.Thread(target=drain, daemon=True)
+        drainer.start()
+        pool = ProcessPoolExecutor(max_workers=min(jobs, len(pending)), mp_context=ctx,
+                                   initializer=_init_worker, initargs=(progress_q,))
+        futures = {pool.submit(_run_in_worker, protocol, k): k for k in pending}
+        broken = False
+        try:
+            remaining = set(futures)
+            while remaining:
+                done, remaining = wait(remaining, return_when=FIRST_COMPLETED)
+                for fut in done:
+                    key = futures[fut]
+                    try:
+                        result = fut.result()
+                    except BrokenProcessPool:
+                        broken = True
+                        continue
+                    on_result(key, result)
+                    pending.remove(key)
+        finally:
+            pool.shutdown(wait=not broken, cancel_futures=True)
+            stop.set()
+            drainer.join()
+        if broken and pending:
+            for key in pending:
+                failures[key] = failures.get(key, 0) + 1
+            worst = max(pending, key=lambda k: failures[k])
+            if failures[worst] > WORKER_RETRIES:
+                raise ReproError(
+                    f"a worker process died {failures[worst]} times running trial "
+                    f"{worst.stem} (killed or out of memory); finished trials are kept, rerun "
+                    "the same command to resume")
+
+
+def run_dask(protocol: Protocol, keys: Sequence, on_result: OnResult, on_progress: OnProgress,
+             scheduler: str | None = None, jobs: int = 1, per_trial: dict | None = None) -> None:
+    """Run trials on a Dask cluster: the one at ``scheduler`` (``tcp://HOST:PORT``), or, with
+    ``scheduler=None``, a ``LocalCluster`` of ``jobs`` single-threaded worker processes bound
+    to 127.0.0.1 (dashboard on a free port). Dask reschedules the task of a worker that dies;
+    results come back to this process, which alone writes files."""
+    try:
+        from distributed import Client, LocalCluster, as_completed
+    except ImportError:
+        raise ReproError("the dask executors need the optional extra: pip install "
+                         "'repro[dask]'") from None
+    _single_thread_env()
+    cluster = None
+    try:
+        if scheduler is None:
+            cluster = LocalCluster(n_workers=jobs, threads_per_worker=1, processes=True,
+                                   host="127.0.0.1", dashboard_address="127.0.0.1:0",
+                                   silence_logs=40)
+            client = Client(cluster)
+        else:
+            client = Client(scheduler, timeout=CONNECT_TIMEOUT)
+    except (OSError, TimeoutError) as exc:
+        raise ReproError(f"cannot reach the Dask scheduler ({exc})", scheduler) from None
+    try:
+        futures = {}
+        for key in keys:
+            fut = client.submit(execute_trial, protocol, key.condition, key.seed,
+                                key=f"trial-{protocol.identity()}-{key.stem}", pure=False,
+                                retries=WORKER_RETRIES)
+            futures[fut] = key
+        for fut in as_completed(futures):
+            key = futures[fut]
+            on_result(key, fut.result())
+            on_progress((per_trial or {}).get(key.condition, 1))
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()

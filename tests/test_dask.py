@@ -1,0 +1,101 @@
+"""A real Dask cluster on loopback: same bytes as the local pool; a killed worker loses and
+duplicates nothing."""
+
+from __future__ import annotations
+
+import filecmp
+import os
+import signal
+import threading
+import time
+
+import pytest
+
+distributed = pytest.importorskip("distributed")  # the optional extra; make test installs it
+
+from repro.experiment.protocol import protocol_from_data  # noqa: E402
+from repro.experiment.runner import ResultsDir, run_protocol  # noqa: E402
+
+DATA = {
+    "name": "tiny-dask", "world": {"name": "soccer"}, "behaviors": ["approach_goal", "shoot"],
+    "conditions": {"self": [{"learn": 3}], "observation": [{"observe": 1}, {"learn": 2}]},
+    "evaluation": {"placements": 8, "demonstrations": 1, "steps": 40},
+    "learner": {"episode_steps": 40}, "episodes": 12, "seeds": 3,
+}
+
+
+@pytest.fixture(scope="module")
+def local_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("local") / "run"
+    run_protocol(protocol_from_data(DATA), out, jobs=1, progress=False, plots=False)
+    return out
+
+
+@pytest.fixture(scope="module")
+def cluster():
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  host="127.0.0.1", dashboard_address="127.0.0.1:0",
+                                  silence_logs=40) as c:
+        yield c
+
+
+def same(a, b, names=("metrics.csv", "summary.csv", "traces.csv")):
+    return all(filecmp.cmp(a / n, b / n, shallow=False) for n in names)
+
+
+def test_dask_local_executor_gives_the_local_bytes(local_run, tmp_path):
+    out = tmp_path / "dask-local"
+    run_protocol(protocol_from_data(DATA), out, jobs=2, progress=False, plots=False,
+                 executor="dask-local")
+    assert same(local_run, out)
+
+
+def test_an_existing_cluster_gives_the_local_bytes(local_run, cluster, tmp_path):
+    out = tmp_path / "dask"
+    run_protocol(protocol_from_data(DATA), out, progress=False, plots=False, executor="dask",
+                 scheduler=cluster.scheduler_address)
+    assert same(local_run, out)
+
+
+def test_a_killed_worker_loses_and_duplicates_no_trial(local_run, cluster, tmp_path,
+                                                       monkeypatch):
+    out = tmp_path / "killed"
+    saved = []
+    original = ResultsDir.save_trial
+
+    def counting(self, key, identity, result):
+        saved.append(key.stem)
+        original(self, key, identity, result)
+
+    monkeypatch.setattr(ResultsDir, "save_trial", counting)
+    errors = []
+
+    def drive():
+        try:
+            run_protocol(protocol_from_data(DATA), out, progress=False, plots=False,
+                         executor="dask", scheduler=cluster.scheduler_address)
+        except Exception as exc:  # surfaced in the main thread below
+            errors.append(exc)
+
+    thread = threading.Thread(target=drive)
+    thread.start()
+    deadline = time.time() + 120
+    while not saved and time.time() < deadline:
+        time.sleep(0.05)
+    pids = [w.process.pid for w in cluster.workers.values() if w.process is not None]
+    os.kill(pids[0], signal.SIGKILL)  # mid-run: one trial is lost with this worker
+    thread.join(timeout=300)
+    assert not thread.is_alive() and not errors, errors
+    assert sorted(saved) == sorted(set(saved)) and len(saved) == 6
+    assert same(local_run, out)
+
+
+def test_unreachable_scheduler_is_one_clear_error(tmp_path, monkeypatch):
+    from repro.errors import ReproError
+    from repro.experiment import executors
+
+    monkeypatch.setattr(executors, "CONNECT_TIMEOUT", 2)
+    with pytest.raises(ReproError) as info:
+        run_protocol(protocol_from_data(DATA), tmp_path / "x", progress=False, plots=False,
+                     executor="dask", scheduler="tcp://127.0.0.1:1")
+    assert "Dask scheduler" in str(info.value)
