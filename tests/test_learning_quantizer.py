@@ -37,3 +37,17 @@ def test_single_point_is_int_and_bad_shapes_raise():
         q.index([0.5, 0.5, 0.5])
     with pytest.raises(ValueError):
         Quantizer([0], [0], [3])
+
+
+def test_one_point_fast_path_matches_the_array_path_on_edges_and_outside():
+    rng = np.random.default_rng(1)
+    for _ in range(30):
+        k = int(rng.integers(1, 4))
+        lows = rng.uniform(-2, 1, k)
+        highs = lows + rng.uniform(0.1, 5, k)
+        bins = rng.integers(1, 31, k)
+        q = Quantizer(lows, highs, bins)
+        x = rng.uniform(lows - 1, highs + 1, (500, k))
+        # exact bin edges, where rounding differences would show first
+        x[:100] = lows + (highs - lows) * rng.integers(0, bins.max() + 1, (100, k)) / bins
+        assert q.index(x).tolist() == [q.index_one(list(p)) for p in x]

@@ -127,10 +127,12 @@ class BehaviorModule:
             int, or (T,) int64: the bin index, or ``goal`` where the flag holds.
         """
         x = np.asarray(state_vars, dtype=float)
+        if x.ndim == 1:
+            if bool(goal_flag):
+                return self.goal
+            return self.quantizer.index_one([float(x[i]) for i in self.var_index])
         idx = self.quantizer.index(x[..., list(self.var_index)])
         flag = np.asarray(goal_flag, dtype=bool)
-        if x.ndim == 1:
-            return self.goal if bool(flag) else int(idx)
         return np.where(flag, self.goal, idx).astype(np.int64)
 
     def record(self, s: int, a: int, s_next: int, reward: float | None = None) -> None:

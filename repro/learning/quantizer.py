@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import numpy as np
@@ -24,6 +25,18 @@ class Quantizer:
         if np.any(self.highs <= self.lows) or np.any(self.bins < 1):
             raise ValueError("each variable needs high > low and at least one bin")
         self.n_states = int(np.prod(self.bins))
+        # Plain-float copies for the one-point path, which runs at every decision of every
+        # rollout; the same IEEE operations in the same order give the same bins as numpy.
+        self._scalar = [(float(lo), float(hi - lo), int(n))
+                        for lo, hi, n in zip(self.lows, self.highs, self.bins)]
+
+    def index_one(self, values) -> int:
+        """Flat bin index of one point given as a sequence of k floats (fast path)."""
+        flat = 0
+        for v, (lo, span, n) in zip(values, self._scalar):
+            k = math.floor((v - lo) / span * n)
+            flat = flat * n + (0 if k < 0 else n - 1 if k >= n else k)
+        return flat
 
     @property
     def n_vars(self) -> int:
