@@ -207,7 +207,9 @@ class TabletopWorld:
     3     pull_to_cyan       the same toward the cyan centre
     ====  =================  ==============================================================
 
-    ``None`` (no action): the palm stands still; a grasp is kept.
+    ``None`` (no action): the palm stands still; a grasp is kept. A pull grasps only at the
+    start of a period (touching: gap at most ``touch_tol``); a palm moving with nothing
+    grasped pushes whatever lies in its way, with at most ``palm_force``.
 
     **State variables** (from the acting palm's centre; 30 bins each over [0, 1.45] m):
 
@@ -466,7 +468,7 @@ class TabletopEpisode:
         self._ha = world._ha
         self._areas = world._areas
         self._bound = p.box_speed_bound
-        self._reach = p.box_speed_bound * p.control_period
+        self._watch = world._ha + p.box_speed_bound * p.control_period
         try:
             palm, red, blue = (_point(q, "placement") for q in placement.points)
         except ValueError:
@@ -558,9 +560,14 @@ class TabletopEpisode:
         self._drive.control.position = self._target(action, px, py, rx, ry, bx, by)
         # Goal checks every physics step, for each box that can reach an area this period (a box
         # farther than box_speed_bound * period from both cannot; verified below).
-        reach = self._reach
-        watch_r = self._outside(rx, ry) <= reach
-        watch_b = self._outside(bx, by) <= reach
+        (mx, my), (cx, cy) = self._areas
+        w = self._watch  # half-side of an area grown by the reach of one period
+        watch_r = (abs(rx - mx) <= w and abs(ry - my) <= w) or (
+            abs(rx - cx) <= w and abs(ry - cy) <= w
+        )
+        watch_b = (abs(bx - mx) <= w and abs(by - my) <= w) or (
+            abs(bx - cx) <= w and abs(by - cy) <= w
+        )
         space, dt, n = self._space, self._dt, self._substeps
         f0 = f1 = f2 = f3 = False
         g0 = g1 = g2 = g3 = False
@@ -569,7 +576,6 @@ class TabletopEpisode:
                 space.step(dt)
             k = n
         else:
-            (mx, my), (cx, cy) = self._areas
             ha = self._ha
             for k in range(1, n + 1):  # noqa: B007 (k is the steps taken)
                 space.step(dt)
@@ -598,13 +604,6 @@ class TabletopEpisode:
                     "skipped on that assumption (raise box_speed_bound)"
                 )
         return np.array((f0, f1, f2, f3), dtype=bool)
-
-    def _outside(self, x: float, y: float) -> float:
-        """Chebyshev distance from a box centre at (x, y) to the nearer area (0 inside)."""
-        (mx, my), (cx, cy) = self._areas
-        return max(
-            min(max(abs(x - mx), abs(y - my)), max(abs(x - cx), abs(y - cy))) - self._ha, 0.0
-        )
 
     def _target(self, action, px, py, rx, ry, bx, by) -> tuple[float, float]:
         """Where the palm servos to during this period (clamped inside the table), given the
