@@ -63,6 +63,8 @@ X_LABELS = {
 }
 #: Condition colours; other condition names take the next colours of the tab10 cycle.
 CONDITION_COLORS = {"observation": "tab:red", "self": "tab:blue"}
+#: Line styles by position among the sorted conditions, so coinciding curves stay visible.
+CONDITION_STYLES = ("-", "--", ":", "-.")
 #: Module colours of the paper's Fig. 7 where the behavior exists.
 MODULE_COLORS = {
     "approach_ball": "red",
@@ -124,7 +126,7 @@ def plot_metric(rows: Sequence[dict], metric: str, x: str = "episode", ax=None,
             raise ValueError(f"{len(behaviors)} behaviors need as many axes, got {len(axes)}")
     label = METRIC_LABELS.get(metric, metric)
     for panel, behavior in zip(axes, behaviors, strict=False):
-        for condition in conditions:
+        for k, condition in enumerate(conditions):
             curve = sorted((r for r in summary
                             if r["behavior"] == behavior and r["condition"] == condition),
                            key=lambda r: r["episode"])
@@ -134,7 +136,8 @@ def plot_metric(rows: Sequence[dict], metric: str, x: str = "episode", ax=None,
             mean = np.array([r["mean"] for r in curve], dtype=float)
             std = np.array([r["std"] for r in curve], dtype=float)
             n = max(int(r["n"]) for r in curve)
-            panel.plot(xs, mean, color=colors[condition], lw=1.5,
+            panel.plot(xs, mean, color=colors[condition], lw=1.5, marker="o", ms=2.5,
+                       ls=CONDITION_STYLES[k % len(CONDITION_STYLES)],
                        label=f"{condition} (n={n})")
             panel.fill_between(xs, mean - std, mean + std, color=colors[condition],
                                alpha=0.2, lw=0)
