@@ -306,3 +306,13 @@ def _held(rng, n):
     while len(out) < n:
         out += [int(rng.integers(len(ACTIONS)))] * int(rng.integers(1, 8))
     return out[:n]
+
+
+def test_in_place_position_reads_match_pymunk(world):
+    """step() reads positions straight from Chipmunk's memory; they must be Body.position."""
+    ep = world.new_episode(world.evaluation_placements()[77])
+    for a in (BALL_TO_GOAL,) * 10 + (TO_TEAMMATE,) * 5:
+        ep.step(a)
+        if ep._views is not None:
+            for view, body in zip(ep._views, (ep.robot, ep.ball, ep.idle)):
+                assert tuple(view) == tuple(body.position)

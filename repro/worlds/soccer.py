@@ -337,6 +337,28 @@ class SoccerWorld:
             ux = sx * math.sqrt(max(0.0, 1.0 - uy * uy))
         return ux, uy
 
+    def _clear_of(self, bx, by, ux, uy, ox, oy):
+        """Push direction (ux, uy) turned, by as little as will do, so that its staging point
+        behind the ball is reachable: clear of the standing robot at (ox, oy) (a ball resting
+        against it) and inside the field."""
+        p = self.params
+        reach = p.robot_radius + p.ball_radius + p.approach_gap
+        need2 = (2.0 * p.robot_radius + p.wall_margin) ** 2
+
+        def free(cx, cy):
+            sx, sy = bx - cx * reach, by - cy * reach
+            return (sx - ox) ** 2 + (sy - oy) ** 2 >= need2
+
+        if free(ux, uy):
+            return ux, uy
+        for k in range(1, 13):  # up to 90 degrees either way, 7.5 degrees at a time
+            for a in (0.1309 * k, -0.1309 * k):
+                c, s_ = math.cos(a), math.sin(a)
+                cx, cy = c * ux - s_ * uy, s_ * ux + c * uy
+                if free(cx, cy) and self._inside(bx - cx * reach, by - cy * reach):
+                    return cx, cy
+        return ux, uy
+
     def _goto(self, px, py, qx, qy):
         """Velocity toward (qx, qy) at top speed, slowing so as to arrive within a period."""
         ex, ey = qx - px, qy - py
@@ -350,17 +372,19 @@ class SoccerWorld:
         x0, x1, y0, y1 = self._free
         return min(max(x, x0), x1), min(max(y, y0), y1)
 
-    def _avoid(self, px, py, vx, vy, ox, oy, target_d):
+    def _avoid(self, px, py, vx, vy, ox, oy, qx, qy):
         """Velocity (vx, vy) turned, at the same speed, so as to pass the standing robot at
-        (ox, oy) with a gap of ``avoid_gap`` instead of running into it on the way to a point
-        ``target_d`` away."""
+        (ox, oy) with a gap of ``avoid_gap`` instead of running into it on the way to the point
+        (qx, qy); a smaller gap where that point itself is closer to it."""
         p = self.params
         speed = math.hypot(vx, vy)
         if speed < 1e-9:
             return vx, vy
         cx, cy = ox - px, oy - py
         d = math.hypot(cx, cy)
-        clear = 2.0 * p.robot_radius + p.avoid_gap
+        target_d = math.hypot(qx - px, qy - py)
+        contact = 2.0 * p.robot_radius
+        clear = min(contact + p.avoid_gap, max(contact, math.hypot(qx - ox, qy - oy)))
         ahead = (cx * vx + cy * vy) / speed
         if ahead <= 0.0 or d > p.avoid_range + clear:
             return vx, vy
@@ -375,6 +399,16 @@ class SoccerWorld:
         off = math.asin(min(1.0, clear / d))
         heading = math.atan2(cy, cx) + side * off
         return speed * math.cos(heading), speed * math.sin(heading)
+
+    def _arc_free(self, bx, by, rho, phi, delta):
+        """Whether the arc of radius ``rho`` round (bx, by) from angle ``phi`` turning by
+        ``delta`` stays where a robot centre can be (sampled every 0.25 rad)."""
+        k = max(1, int(abs(delta) / 0.25))
+        for i in range(1, k + 1):
+            a = phi + delta * i / k
+            if not self._inside(bx + rho * math.cos(a), by + rho * math.sin(a)):
+                return False
+        return True
 
     def _inside(self, x, y):
         x0, x1, y0, y1 = self._free
@@ -410,6 +444,7 @@ class SoccerWorld:
         robot at o (avoided on the way behind the ball, not while pushing)."""
         p = self.params
         ux, uy = self._push_direction(bx, by, tx, ty, px, py)
+        ux, uy = self._clear_of(bx, by, ux, uy, ox, oy)
         contact = p.robot_radius + p.ball_radius
         reach = contact + p.approach_gap
         wx, wy = px - bx, py - by
@@ -430,10 +465,14 @@ class SoccerWorld:
             # the straight way to the staging point passes clear of the ball
             qx, qy = self._clamp(bx - ux * reach, by - uy * reach)
             vx, vy = self._goto(px, py, qx, qy)
-            return self._avoid(px, py, vx, vy, ox, oy, math.hypot(qx - px, qy - py))
-        # circle round the ball, on the side that is shorter
+            return self._avoid(px, py, vx, vy, ox, oy, qx, qy)
+        # circle round the ball, on the shorter side unless a wall closes its arc
         side = 1.0 if delta >= 0.0 else -1.0
         phi = math.atan2(wy, wx)
+        if not self._arc_free(bx, by, rho, phi, delta):
+            other = delta - 2.0 * math.pi * side
+            if self._arc_free(bx, by, rho, phi, other):
+                side, delta = -side, other
         if dist > rho:
             phi += side * math.acos(rho / dist)  # tangent point of the orbit circle
         phi += side * min(abs(delta), 0.8)
@@ -443,13 +482,13 @@ class SoccerWorld:
         if d < 1e-9:
             return 0.0, 0.0
         vx, vy = ex / d * p.robot_speed, ey / d * p.robot_speed
-        return self._avoid(px, py, vx, vy, ox, oy, d)
+        return self._avoid(px, py, vx, vy, ox, oy, qx, qy)
 
     def _control(self, action, px, py, bx, by, tx, ty):
         """``(vx, vy, heading)`` of controller ``action`` for the actor at p."""
         if action == TO_GOAL:
             vx, vy = self._goto(px, py, self._gx, self._gy)
-            vx, vy = self._avoid(px, py, vx, vy, tx, ty, math.hypot(self._gx - px, self._gy - py))
+            vx, vy = self._avoid(px, py, vx, vy, tx, ty, self._gx, self._gy)
             return vx, vy, math.atan2(self._gy - py, self._gx - px)
         if action == TO_TEAMMATE:
             vx, vy = self._goto(px, py, tx, ty)
@@ -534,7 +573,9 @@ class SoccerEpisode:
         self._drive, self._idle_drive = robots
         self.robot = self._drive.body  # the acting robot
         self.idle = self._idle_drive.body  # the robot standing still
-        self._read = _position_reader(self.robot, self.ball, self.idle)
+        # live views of the three positions (they share the bodies' memory, held here)
+        self._views = None if _VIEW is None else (
+            _VIEW(self.robot), _VIEW(self.ball), _VIEW(self.idle))
 
     @staticmethod
     def _build_walls(space, p):
@@ -569,13 +610,19 @@ class SoccerEpisode:
     def step(self, action: int | None, stop_on: int | None = None) -> np.ndarray:
         """One control period (see ``repro.worlds.base.Episode.step``)."""
         w = self.world
+        views = self._views
+        if views is not None:
+            va, vb, vc = views
+        robot, ball, idle = self.robot, self.ball, self.idle
         if action is None:
             self._drive.command(0.0, 0.0)
         else:
-            robot = self.robot
-            px, py = robot.position
-            bx, by = self.ball.position
-            tx, ty = self.idle.position
+            if views is not None:
+                px, py = va
+                bx, by = vb
+                tx, ty = vc
+            else:  # pragma: no cover - public API fallback
+                (px, py), (bx, by), (tx, ty) = robot.position, ball.position, idle.position
             vx, vy, heading = w._control(action, px, py, bx, by, tx, ty)
             # the gear turns the shorter way: keep the commanded angle near the body's
             heading = robot.angle + _wrap(heading - robot.angle)
@@ -588,11 +635,15 @@ class SoccerEpisode:
         stop_bit = 0 if stop_on is None else 1 << stop_on
         flags = 0
         space_step, dt = self.space.step, self.dt
-        read = self._read
         n = 0
         for n in range(1, self.substeps + 1):  # noqa: B007 - n is the substeps run
             space_step(dt)
-            px, py, bx, by, tx, ty = read()
+            if views is not None:
+                px, py = va
+                bx, by = vb
+                tx, ty = vc
+            else:  # pragma: no cover - public API fallback
+                (px, py), (bx, by), (tx, ty) = robot.position, ball.position, idle.position
             f = 0
             ex, ey = bx - px, by - py
             if ex * ex + ey * ey <= ball_d2:
@@ -618,29 +669,38 @@ class SoccerEpisode:
 _FLAGS = tuple(np.array([(k >> i) & 1 for i in range(len(BEHAVIORS))], dtype=bool)
                for k in range(1 << len(BEHAVIORS)))
 
-try:  # reading positions straight from Chipmunk is 2.5x cheaper than Body.position
-    from pymunk._chipmunk_cffi import lib as _chipmunk
+def _position_views():
+    """A function ``body -> memoryview of its two position doubles`` (Chipmunk's ``cpBody.p``,
+    read in place, about 7x cheaper than three ``Body.position`` calls per substep), or
+    ``None`` when this pymunk's memory layout is not the one checked here. The offset is
+    found and verified on a probe body at import, never assumed."""
+    try:
+        import pymunk
+        from pymunk._chipmunk_cffi import ffi
+    except ImportError:  # pragma: no cover - another pymunk layout
+        return None
+    offset = 64  # bytes: two function pointers, m, m_inv, i, i_inv, cog (x, y), then p
 
-    _get_position = _chipmunk.cpBodyGetPosition
-except (ImportError, AttributeError):  # pragma: no cover - another pymunk layout
-    _get_position = None
+    def view(body):
+        raw = ffi.buffer(ffi.cast("char *", body._body) + offset, 16)
+        return memoryview(raw).cast("d")
+
+    try:
+        space = pymunk.Space()
+        probe = pymunk.Body(1.0, 1.0)
+        probe.position = (1.234567, -7.654321)
+        probe.velocity = (0.5, 0.25)
+        space.add(probe)
+        v = view(probe)
+        ok = tuple(v) == tuple(probe.position)
+        space.step(0.1)
+        ok = ok and tuple(v) == tuple(probe.position) != (1.234567, -7.654321)
+    except Exception:  # pragma: no cover
+        return None
+    return view if ok else None
 
 
-def _position_reader(a, b, c):
-    """A function returning the positions of bodies a, b, c as six floats."""
-    if _get_position is None:  # pragma: no cover
-        def read_public():
-            (ax, ay), (bx, by), (cx, cy) = a.position, b.position, c.position
-            return ax, ay, bx, by, cx, cy
-
-        return read_public
-    get, pa, pb, pc = _get_position, a._body, b._body, c._body
-
-    def read():
-        u, v, w = get(pa), get(pb), get(pc)
-        return u.x, u.y, v.x, v.y, w.x, w.y
-
-    return read
+_VIEW = _position_views()
 
 
 def _check_actor(actor: str) -> None:
