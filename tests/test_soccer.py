@@ -316,3 +316,23 @@ def test_in_place_position_reads_match_pymunk(world):
         if ep._views is not None:
             for view, body in zip(ep._views, (ep.robot, ep.ball, ep.idle)):
                 assert tuple(view) == tuple(body.position)
+
+
+@pytest.mark.parametrize("bad", [
+    {"ball_mass": 0}, {"robot_speed": -1.0}, {"physics_dt": 0.05}, {"episode_steps": 2.5},
+    {"bins": True}, {"goal_point": [6.0]}, {"cell_x": "135"}, {"goal_low": 3.0},
+    {"ball_mu": float("nan")}, {"control_period": "0.2"},
+])
+def test_bad_parameters_are_one_line_errors(bad):
+    from repro.errors import ReproError
+
+    with pytest.raises(ReproError) as err:
+        make_world("soccer", bad)
+    head = str(err.value).split(":")[0]
+    assert "\n" not in str(err.value) and next(iter(bad)) in head
+
+
+def test_list_parameters_from_yaml_become_tuples():
+    w = make_world("soccer", {"goal_point": [6, 2], "cell_x": [1, 3, 5], "ball_mu": 0})
+    assert w.params.goal_point == (6.0, 2.0) and w.params.cell_x == (1.0, 3.0, 5.0)
+    assert hash(w.params)  # still a frozen, hashable value

@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import math
 from dataclasses import dataclass
 
 import numpy as np
 
+from repro.errors import ReproError
 from repro.worlds import geometry
 from repro.worlds.base import Behavior, Frame, Placement, Variable
 
@@ -70,6 +72,41 @@ class SoccerParams:
     wall_margin: float = 0.02  # staging points are kept this far from the walls
     avoid_gap: float = 0.15  # gap kept to the standing robot when driving past it
     avoid_range: float = 1.2  # the standing robot is avoided when closer than this, m
+
+    def __post_init__(self):
+        def number(name, v):
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+                raise ReproError(f"{name}: must be a finite number (got {v!r})")
+            return float(v)
+
+        for f in dataclasses.fields(self):
+            v = getattr(self, f.name)
+            if f.name in ("goal_point", "shoot_target", "cell_x", "cell_y"):
+                if not isinstance(v, (list, tuple)) or not v:
+                    raise ReproError(f"{f.name}: must be a list of numbers (got {v!r})")
+                v = tuple(number(f.name, x) for x in v)
+                if f.name in ("goal_point", "shoot_target") and len(v) != 2:
+                    raise ReproError(f"{f.name}: must be a point [x, y] (got {list(v)})")
+            elif f.name in ("solver_iterations", "episode_steps", "bins"):
+                if isinstance(v, bool) or not isinstance(v, int) or v < 1:
+                    raise ReproError(f"{f.name}: must be a positive integer (got {v!r})")
+            else:
+                v = number(f.name, v)
+                if v < 0 or (v == 0 and f.name not in _MAY_BE_ZERO):
+                    raise ReproError(f"{f.name}: must be positive (got {v!r})")
+            object.__setattr__(self, f.name, v)
+        if not 0 < self.goal_low < self.goal_high < self.field_width:
+            raise ReproError("goal_low, goal_high: need 0 < goal_low < goal_high < field_width")
+        if self.physics_dt > 1.0 / 30.0 + 1e-12:
+            raise ReproError(f"physics_dt: at most 1/30 s (got {self.physics_dt!r})")
+        if self.physics_dt > self.control_period:
+            raise ReproError("physics_dt: must not exceed control_period")
+
+
+# parameters that may be 0 (the others must be positive)
+_MAY_BE_ZERO = {"elasticity", "surface_friction", "ball_mu", "observation_sigma", "jitter",
+                "approach_gap", "orbit_gap", "lateral_gain", "wall_margin", "avoid_gap",
+                "avoid_range", "ball_gap", "teammate_gap", "pass_gap", "collision_slop"}
 
 
 def _wrap(a: float) -> float:
