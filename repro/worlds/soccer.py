@@ -136,9 +136,12 @@ class SoccerWorld:
     goal point (6, 2). Ball: disc r = 0.11, m = 0.45, rolling friction as floor joints with cap
     ``mu m g``, mu = 0.05, so a ball at 1 m/s rolls about 1 m. Robots: discs r = 0.25, m = 20,
     driven by a kinematic control body (velocity up to 1.0 m/s, drive force cap 400 N) and with a
-    heading, turned toward where the robot watches. Elasticity 0.5 of every shape (pymunk uses
-    the product of the two), collision slop 0.005 m, physics step 1/30 s: a control period of
-    0.2 s is 6 substeps.
+    heading, turned toward where the robot watches. The robot standing still brakes with up to
+    2000 N, so the actor cannot shove it about. Walls are solid blocks 0.5 m thick outside the
+    field (a ball squeezed out between two robots can fly at several m/s; it dents a wall for a
+    substep but never passes one). Elasticity 0.5 of every shape (pymunk uses the product of
+    the two), collision slop 0.005 m, physics step 1/30 s: a control period of 0.2 s is 6
+    substeps.
 
     ## Actions
     Closed-loop controllers, recomputed at the start of every control period (0.2 s):
@@ -153,8 +156,12 @@ class SoccerWorld:
     | 3     | `ball_to_teammate` | the same, pushing the ball to the teammate                      |
 
     Where the staging point behind the ball lies outside the field (ball near a wall), the push
-    direction turns toward parallel with that wall, so the ball is not pinned against it.
-    ``None`` makes the actor stand still.
+    direction turns toward parallel with that wall, so the ball is not pinned against it; where
+    it lies inside the standing robot (ball resting against it), the push turns away from that
+    robot. The standing robot is an obstacle: drives to the goal and to the staging point
+    swerve round it (0.15 m gap), and ``ball_to_goal`` pushes the ball past its side when it
+    blocks the ball's line to the goal. A ball pinned in a corner stays lost (about 1% of the
+    expert's passes end so). ``None`` makes the actor stand still.
 
     ## State variables
     From the acting robot's own view (the frame's ``demonstrator``), 11 bins each:
