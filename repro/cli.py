@@ -122,6 +122,20 @@ def plot(results_dir):
 
 
 @main.command()
+@click.argument("results_dir", type=click.Path(file_okay=False))
+@_user_errors
+def report(results_dir):
+    """Print, for each claim of the paper (C1-C6), the measured quantity with its 95% interval
+    over seeds and a verdict, from the CSV files of RESULTS_DIR."""
+    from repro.experiment.runner import report as claims_report
+
+    path = Path(results_dir)
+    if not (path / "metrics.csv").is_file():
+        raise ReproError("no metrics.csv here (not a results directory)", str(path))
+    click.echo(claims_report(path), nl=False)
+
+
+@main.command()
 @click.argument("world", type=click.Choice(["soccer", "tabletop"]))
 @click.argument("behavior")
 @click.option("--out", type=click.Path(dir_okay=False), default=None,

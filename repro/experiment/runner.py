@@ -236,6 +236,20 @@ def run_protocol(
     return out
 
 
+def report(results_dir: Path) -> str:
+    """The claims of the paper measured on a results directory, as Markdown, from its CSV
+    files and protocol.yaml alone (``repro report``)."""
+    from repro.analysis import claims, tables
+
+    path = Path(results_dir)
+    rows = tables.read_metrics(path / "metrics.csv")
+    traces = tables.read_traces(path / "traces.csv") if (path / "traces.csv").exists() else None
+    world = tables.world_name(path) or ""
+    threshold = tables.recognition_threshold(path)
+    table = claims.claims_table(rows, world, traces, threshold=threshold)
+    return claims.claims_markdown(table, title=f"Claims of the paper, measured ({world})")
+
+
 def aggregate(results: ResultsDir, protocol: Protocol, keys: Sequence[TrialKey],
               plots: bool = True) -> None:
     """metrics.csv, traces.csv, diagnostics.json, summary.csv, summary.md and figures from
@@ -257,6 +271,7 @@ def aggregate(results: ResultsDir, protocol: Protocol, keys: Sequence[TrialKey],
     storage.write_json(path / "diagnostics.json", diagnostics)
     rows = tables.read_metrics(path / "metrics.csv")
     tables.write_summary_csv(rows, path / "summary.csv")
-    storage.atomic_write_text(path / "summary.md", tables.summary_markdown(rows))
+    storage.atomic_write_text(path / "summary.md", tables.summary_markdown(rows) + "\n" +
+                              report(path))
     if plots:
         plotting.plot_all(path)
