@@ -126,6 +126,7 @@ def test_frame_follows_actor(world):
         assert np.allclose(f["demonstrator"], (1, 1)) and np.allclose(f["teammate"], (5, 3))
         assert ep.time == 0.0
         ep.step(TO_GOAL)
+        assert np.array_equal(f["demonstrator"], (1, 1))  # a frame is a copy, not a view
         assert ep.time == pytest.approx(0.2)
         assert np.allclose(ep.frame()["teammate"], (5, 3), atol=1e-6)  # stands still
 

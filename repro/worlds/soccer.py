@@ -645,7 +645,10 @@ class SoccerEpisode:
     def frame(self) -> Frame:
         """True positions now: the actor (``demonstrator``), ``ball``, the idle robot
         (``teammate``), each a float array of shape (2,)."""
-        return {
+        if self._views is not None:  # copies of the in-place views
+            va, vb, vc = self._views
+            return {"demonstrator": np.array(va), "ball": np.array(vb), "teammate": np.array(vc)}
+        return {  # pragma: no cover - public API fallback
             "demonstrator": np.array(self.robot.position, dtype=float),
             "ball": np.array(self.ball.position, dtype=float),
             "teammate": np.array(self.idle.position, dtype=float),
