@@ -192,5 +192,18 @@ def recognize(models, demos, as_json):
         click.echo(f"{i}: label={r['label']} recognized={r['recognized']}  period rates: {rates}")
 
 
+@main.command()
+@click.option("--json", "as_json", is_flag=True, help="Print the measurements as JSON.")
+@click.option("--quick", is_flag=True, help="Fewer repetitions and a smaller workload.")
+def bench(as_json, quick):
+    """Measure the cost of the study: each world's macro-step against its bare physics,
+    rollouts per second, one evaluation point, planning a full module (sparse against the dense
+    reference), and the speed-up of 2 workers over 1. Medians of repetitions; quote ratios."""
+    from repro.bench.suite import format_report, run_all
+
+    res = run_all(quick=quick)
+    click.echo(json.dumps(res, indent=1) if as_json else format_report(res), nl=not as_json)
+
+
 if __name__ == "__main__":  # pragma: no cover
     main()
