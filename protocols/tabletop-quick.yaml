@@ -1,4 +1,4 @@
-# The tabletop pipeline end to end in about a minute on 2 cores (fewer episodes and seeds than
+# The tabletop pipeline end to end in a minute or two on 2 cores (fewer episodes and seeds than
 # tabletop.yaml; the full 81 evaluation placements, which are cheap here).
 name: tabletop-quick
 world:
@@ -11,6 +11,6 @@ evaluation:
   placements: all
   steps: 60
   demonstrations: 1
-episodes: 90
-seeds: 2
+episodes: 150
+seeds: 3
 seed: 0

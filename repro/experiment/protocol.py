@@ -77,6 +77,9 @@ class ObservationSpec(_Model):
     show: Tup | None = Field(None, description="behaviors shown; default: all protocol behaviors")
     expert_noise: float = Field(0.1, ge=0, le=1)
     tail: int = Field(3, ge=0, le=100, description="periods watched after the demonstrator stops")
+    collapse_repeats: bool = Field(
+        False, description="count observed transitions only where the state changes, as the "
+        "learner's own steps are with action_hold: until_change")
 
 
 class EvaluationSpec(_Model):

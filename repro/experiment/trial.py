@@ -115,7 +115,9 @@ class _Trial:
         self.eval_steps = p.evaluation.steps or self.world.episode_steps
         self.rng_learn = seeds.stream(p.seed, condition, seed_index, "learning")
         self.rng_obs = seeds.stream(p.seed, condition, seed_index, "observation")
-        self.rng_eval = seeds.stream(p.seed, condition, seed_index, "evaluation")
+        # Shared by the conditions of a seed: at episode 0 they are the same learner, and are
+        # evaluated identically (common random numbers sharpen the comparison).
+        self.rng_eval = seeds.stream(p.seed, None, seed_index, "evaluation")
         self.own_episodes = 0
         self.observed_episodes = 0
         self.show_queue: list[int] = []
@@ -236,7 +238,8 @@ class _Trial:
 
     def attribute(self) -> list[list[int]]:
         r = self.p.recognition
-        return self.history.attribute(self.modules, beta=r.beta, g0=r.g0, threshold=r.threshold)
+        return self.history.attribute(self.modules, beta=r.beta, g0=r.g0, threshold=r.threshold,
+                                      collapse_repeats=self.p.observation.collapse_repeats)
 
     # -- evaluation -----------------------------------------------------------------------
     def greedy(self, j: int, s: int) -> int:

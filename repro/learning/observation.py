@@ -73,6 +73,7 @@ class ObservationHistory:
         beta: float = 0.1,
         g0: float = 0.5,
         threshold: float = 0.7,
+        collapse_repeats: bool = False,
     ) -> list[list[int]]:
         """Re-attribute the whole history with the modules' current values and rebuild each
         module's ``V^o`` from its trajectories (``set_observed``).
@@ -80,6 +81,7 @@ class ObservationHistory:
         Trajectory i goes to module m when m's goal holds at some step of it, or when m's
         recognition period rate on it (reliability of ``combined_value``) is at least
         ``threshold``. Rewards are not fed here (see ``observe_trajectory_rewards``).
+        ``collapse_repeats`` is passed to ``set_observed``.
 
         Returns:
             for each module, the indices of the trajectories attributed to it.
@@ -95,5 +97,5 @@ class ObservationHistory:
                         continue
                 chosen[m].append(i)
                 seqs.append(states)
-            module.set_observed(seqs)
+            module.set_observed(seqs, collapse_repeats=collapse_repeats)
         return chosen
