@@ -122,6 +122,28 @@ def plot(results_dir):
 
 
 @main.command()
+@click.argument("ablation", type=click.Path(dir_okay=False))
+@click.option("--out", type=click.Path(file_okay=False), default=None,
+              help="Folder of the variants [default: results/ablations/<file name>].")
+@click.option("--jobs", type=click.IntRange(1, 512), default=None,
+              help="Worker processes [default: the number of cores].")
+@click.option("--variant", "variants", multiple=True,
+              help="Run only this variant (repeatable); the table covers every finished one.")
+@click.option("--quiet", is_flag=True, help="No progress bar.")
+@_user_errors
+def ablate(ablation, out, jobs, variants, quiet):
+    """Run the variants of an ABLATION file (a base protocol and named sets of --set
+    overrides), each into its own results directory, and write ablation.md / ablation.csv
+    comparing observation's advantage per behavior under each reading."""
+    from repro.experiment.ablation import run_ablation
+
+    out_dir = Path(out) if out else Path("results") / "ablations" / Path(ablation).stem
+    run_ablation(ablation, out_dir, jobs=jobs or os.cpu_count() or 1, progress=not quiet,
+                 variants=list(variants) or None)
+    click.echo(f"ablation table in {out_dir}/ablation.md")
+
+
+@main.command()
 @click.argument("results_dir", type=click.Path(file_okay=False))
 @_user_errors
 def report(results_dir):

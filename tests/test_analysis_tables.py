@@ -4,7 +4,6 @@ import os
 
 import pytest
 
-from repro.analysis.io import atomic_write_text
 from repro.analysis.tables import (
     default_episodes,
     read_metrics,
@@ -14,6 +13,7 @@ from repro.analysis.tables import (
     write_summary_csv,
 )
 from repro.errors import ReproError
+from repro.fileio import atomic_write_text
 
 HEADER = ("condition,seed,episode,own_episodes,behavior,success_rate,recognition_performance,"
           "recognition_period_rate")

@@ -5,7 +5,6 @@ so ``repro plot RESULTS_DIR`` can redraw a results directory long after the run.
 """
 
 from repro.analysis.claims import claims_markdown, claims_table
-from repro.analysis.io import atomic_write_bytes, atomic_write_text
 from repro.analysis.plots import plot_all, plot_metric, plot_traces
 from repro.analysis.stats import (
     auc,
@@ -22,6 +21,7 @@ from repro.analysis.tables import (
     summary_rows,
     write_summary_csv,
 )
+from repro.fileio import atomic_write_bytes, atomic_write_text
 
 __all__ = [
     "atomic_write_bytes", "atomic_write_text", "auc", "bootstrap_ci", "claims_markdown",

@@ -25,7 +25,6 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from repro.analysis.io import atomic_write_bytes
 from repro.analysis.tables import (
     METRIC_LABELS,
     METRICS,
@@ -38,6 +37,7 @@ from repro.analysis.tables import (
     world_name,
 )
 from repro.errors import ReproError
+from repro.fileio import atomic_write_bytes
 
 #: rcParams on top of matplotlib's defaults for every figure :func:`plot_all` writes.
 STYLE = {

@@ -26,9 +26,9 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from repro.analysis.io import atomic_write_text
 from repro.analysis.stats import rng_for, summarize
 from repro.errors import ReproError
+from repro.fileio import atomic_write_text
 
 #: The three measures of SPEC section 4, in ``metrics.csv`` column order.
 METRICS = ("success_rate", "recognition_performance", "recognition_period_rate")

@@ -20,8 +20,9 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+from repro import fileio as storage
 from repro.errors import Interrupted, ReproError
-from repro.experiment import executors, storage
+from repro.experiment import executors
 from repro.experiment.protocol import Protocol
 from repro.experiment.trial import TrialResult, evaluation_points
 

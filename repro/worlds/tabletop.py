@@ -468,6 +468,7 @@ class TabletopEpisode:
         self._ha = world._ha
         self._areas = world._areas
         self._bound = p.box_speed_bound
+        self.speed_bound_violations = 0  # periods where an unwatched box outran the bound
         self._watch = world._ha + p.box_speed_bound * p.control_period
         try:
             palm, red, blue = (_point(q, "placement") for q in placement.points)
@@ -594,15 +595,21 @@ class TabletopEpisode:
         self._n += k
         self.time = self._n * dt
         limit = self._bound * k * dt + 1e-9
-        for body, (x0, y0), watched in ((red, r0, watch_r), (blue, b0, watch_b)):
+        for i, (body, (x0, y0), watched) in enumerate(((red, r0, watch_r), (blue, b0, watch_b))):
             if watched:
                 continue
             x1, y1 = body.position
             if math.hypot(x1 - x0, y1 - y0) > limit:
-                raise RuntimeError(
-                    "tabletop: a box moved faster than box_speed_bound; its goal checks were "
-                    "skipped on that assumption (raise box_speed_bound)"
-                )
+                # A box flung faster than the bound (rare: squeezed between palm and box) may
+                # have crossed an area unchecked; its end position is still checked, and the
+                # episode counts the event so a study can report it rather than crash.
+                self.speed_bound_violations += 1
+                in_m = abs(x1 - mx) <= self._ha and abs(y1 - my) <= self._ha
+                in_c = abs(x1 - cx) <= self._ha and abs(y1 - cy) <= self._ha
+                if i == 0:
+                    f0, f1 = f0 or in_m, f1 or in_c
+                else:
+                    f2, f3 = f2 or in_m, f3 or in_c
         return np.array((f0, f1, f2, f3), dtype=bool)
 
     def _target(self, action, px, py, rx, ry, bx, by) -> tuple[float, float]:

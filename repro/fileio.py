@@ -1,4 +1,4 @@
-"""Files of a results directory, each written atomically: a temporary file in the same folder,
+"""File output for results, each file written atomically: a temporary file in the same folder,
 flushed and fsynced, then renamed into place, so a crash leaves the old file or the new one,
 never half of one."""
 
@@ -9,6 +9,7 @@ import csv
 import io
 import json
 import os
+import secrets
 import zipfile
 from collections.abc import Iterable, Sequence
 from pathlib import Path
@@ -20,12 +21,15 @@ from repro.errors import ReproError
 TMP_PREFIX = ".tmp-"
 
 
-def atomic_write_bytes(path: Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` atomically; ``ReproError`` if the folder is unwritable/full."""
+def atomic_write_bytes(path: str | os.PathLike, data: bytes) -> Path:
+    """Write ``data`` to ``path`` atomically: a temporary file in the same folder (created with
+    the permissions an ordinary ``open(path, "w")`` gives), fsynced, then renamed into place.
+    ``ReproError`` if the folder is unwritable or full. Returns ``Path(path)``."""
     path = Path(path)
-    tmp = path.with_name(f"{TMP_PREFIX}{path.name}.{os.getpid()}")
+    tmp = path.with_name(f"{TMP_PREFIX}{path.name}.{os.getpid()}.{secrets.token_hex(4)}")
     try:
-        with open(tmp, "wb") as fh:
+        fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
+        with os.fdopen(fd, "wb") as fh:
             fh.write(data)
             fh.flush()
             os.fsync(fh.fileno())
@@ -35,10 +39,12 @@ def atomic_write_bytes(path: Path, data: bytes) -> None:
     finally:
         with contextlib.suppress(FileNotFoundError):
             tmp.unlink()
+    return path
 
 
-def atomic_write_text(path: Path, text: str) -> None:
-    atomic_write_bytes(path, text.encode("utf-8"))
+def atomic_write_text(path: str | os.PathLike, text: str) -> Path:
+    """Write ``text`` (UTF-8, line endings exactly as given) atomically to ``path``."""
+    return atomic_write_bytes(path, text.encode("utf-8"))
 
 
 def format_value(v) -> str:

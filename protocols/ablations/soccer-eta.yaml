@@ -1,0 +1,8 @@
+# Sensitivity of observation's advantage to eta (V' = max(V, eta^n V^o)), soccer.
+base: ../soccer.yaml
+overrides: [seeds=5, evaluation.placements=126, evaluation.demonstrations=1]
+variants:
+  eta_0.5: [learner.eta=0.5]
+  eta_0.7: [learner.eta=0.7]
+  eta_0.9: [learner.eta=0.9]                    # the default
+  eta_1.0: [learner.eta=1.0]

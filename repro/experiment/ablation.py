@@ -1,0 +1,85 @@
+"""Ablations: one base protocol run under several readings side by side.
+
+An ablation file is YAML::
+
+    base: ../soccer.yaml            # the protocol every variant starts from (relative path)
+    overrides: [seeds=5]            # --set overrides applied to every variant (the scale)
+    variants:                       # name -> overrides that make this reading
+      default: []
+      untried_zero: [learner.untried=zero]
+
+Each variant runs into ``OUT/<variant>/`` as an ordinary results directory (so it resumes and
+can be plotted or reported on its own); ``OUT/ablation.md`` and ``OUT/ablation.csv`` put the
+variants side by side.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Annotated
+
+from pydantic import BeforeValidator, Field, ValidationError
+
+from repro.errors import ReproError
+from repro.experiment.protocol import (
+    Protocol,
+    _as_tuple,
+    _Model,
+    _parse_yaml,
+    load_protocol,
+    read_text,
+)
+
+Overrides = Annotated[tuple[str, ...], BeforeValidator(_as_tuple)]
+
+
+class AblationSpec(_Model):
+    """An ablation file (see the module docstring)."""
+
+    base: str
+    overrides: Overrides = ()
+    variants: dict[Annotated[str, Field(pattern=r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$")],
+                   Overrides]
+
+
+def load_ablation(path: str | os.PathLike) -> tuple[AblationSpec, dict[str, Protocol]]:
+    """The ablation file and the resolved protocol of every variant (validated up front, so a
+    bad variant is reported before anything runs)."""
+    where = str(path)
+    data, lines = _parse_yaml(read_text(path), where)
+    try:
+        spec = AblationSpec.model_validate(data)
+    except ValidationError as exc:
+        err = exc.errors()[0]
+        key = ".".join(str(p) for p in err["loc"])
+        line = lines.get(tuple(str(p) for p in err["loc"]), lines.get((), 1))
+        raise ReproError(err["msg"], f"{where}:{line}", key or None) from None
+    base = (Path(path).parent / spec.base).resolve()
+    protocols = {}
+    for name, extra in spec.variants.items():
+        proto = load_protocol(base, [*spec.overrides, *extra])
+        protocols[name] = proto
+    if not protocols:
+        raise ReproError("no variants", where, "variants")
+    return spec, protocols
+
+
+def run_ablation(path: str | os.PathLike, out: Path, jobs: int = 1, progress: bool = True,
+                 variants: list[str] | None = None) -> Path:
+    """Run every variant (or those named) into ``out/<variant>/``, then the side-by-side
+    tables and figures. Returns ``out``."""
+    from repro.analysis.ablation import write_ablation
+    from repro.experiment.runner import run_protocol
+
+    spec, protocols = load_ablation(path)
+    chosen = variants or list(protocols)
+    for name in chosen:
+        if name not in protocols:
+            raise ReproError(f"unknown variant {name!r} (known: {', '.join(protocols)})",
+                             str(path))
+    for name in chosen:
+        run_protocol(protocols[name], out / name, jobs=jobs, progress=progress)
+    done = [n for n in protocols if (out / n / "metrics.csv").exists()]
+    write_ablation(out, {n: spec.variants[n] for n in done})
+    return out
