@@ -9,7 +9,6 @@ variants:
   untried_zero: [learner.untried=zero]          # never-tried actions valued 0, not as a stay
   fixed_hold: [learner.action_hold=fixed]        # one control period per decision
   eta_count_pair: [learner.eta_count=pair]       # n = N(s, a)
-  eta_count_state: [learner.eta_count=state]     # n = own transitions from s'
   collapse_repeats: [observation.collapse_repeats=true]   # observed chain on the held-action scale
   show_shoot_pass: ["observation.show=[shoot, pass]"]     # the demonstrator shows only the hard ones
   short_episodes: [learner.episode_steps=50]     # harder for random exploration
