@@ -144,6 +144,39 @@ def ablate(ablation, out, jobs, variants, quiet):
 
 
 @main.command()
+@click.argument("results_dirs", nargs=-1, required=True, type=click.Path(file_okay=False))
+@click.option("--out", type=click.Path(dir_okay=False), default="results/difficulty",
+              show_default=True, help="Figure path without suffix (PNG and PDF are written).")
+@_user_errors
+def difficulty(results_dirs, out):
+    """Draw observation's learning-speed advantage against task difficulty (how often random
+    exploration succeeds, measured anew from each directory's protocol.yaml) for every
+    behavior of RESULTS_DIRS, e.g. both worlds; also writes the numbers as CSV."""
+    import matplotlib.style
+
+    from repro.analysis.ablation import difficulty_points, plot_advantage_vs_difficulty, save_figure
+    from repro.analysis.plots import STYLE
+    from repro.experiment.difficulty import random_exploration_success
+    from repro.experiment.protocol import load_protocol
+    from repro.fileio import atomic_write_text, csv_text
+
+    dirs = [Path(d) for d in results_dirs]
+    for d in dirs:
+        if not (d / "metrics.csv").is_file() or not (d / "protocol.yaml").is_file():
+            raise ReproError("no metrics.csv and protocol.yaml here (not a results directory)",
+                             str(d))
+    diffs = [random_exploration_success(load_protocol(d / "protocol.yaml")) for d in dirs]
+    points = difficulty_points(dirs, diffs)
+    Path(out).parent.mkdir(parents=True, exist_ok=True)
+    with matplotlib.style.context(["default", STYLE]):
+        paths = save_figure(plot_advantage_vs_difficulty(points), Path(out))
+    atomic_write_text(Path(out).with_suffix(".csv"), csv_text(
+        ["world", "behavior", "axis", "random_success", "advantage", "ci_low", "ci_high"],
+        points))
+    click.echo(" ".join(str(p) for p in [*paths, Path(out).with_suffix(".csv")]))
+
+
+@main.command()
 @click.argument("results_dir", type=click.Path(file_okay=False))
 @_user_errors
 def report(results_dir):

@@ -6,3 +6,5 @@ variants:
   eta_0.7: [learner.eta=0.7]
   eta_0.9: [learner.eta=0.9]                    # the default
   eta_1.0: [learner.eta=1.0]
+x_label: "eta (V' = max(V, eta^n V^o))"
+x_values: {eta_0.5: 0.5, eta_0.7: 0.7, eta_0.9: 0.9, eta_1.0: 1.0}

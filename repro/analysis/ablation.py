@@ -138,10 +138,116 @@ def ablation_markdown(out: Path, variants: Mapping[str, Sequence[str]], rows: li
     return "\n".join(lines)
 
 
-def write_ablation(out: Path, variants: Mapping[str, Sequence[str]]) -> None:
-    """``out/ablation.md`` and ``out/ablation.csv`` from the variants' results directories."""
+def write_ablation(out: Path, variants: Mapping[str, Sequence[str]],
+                   x_values: Mapping[str, float] | None = None, x_label: str | None = None
+                   ) -> None:
+    """``out/ablation.md``, ``out/ablation.csv`` and ``out/ablation[_own].png/.pdf`` from the
+    variants' results directories; with ``x_values`` the figure is a sensitivity curve."""
+    import matplotlib.style
+
+    from repro.analysis.plots import STYLE
     rows = ablation_rows(out, variants)
     cols = ["variant", "overrides", "behavior", "axis", "advantage", "ci_low", "ci_high",
             "episode0_success", "final_observation", "final_self"]
     atomic_write_text(out / "ablation.csv", csv_text(cols, rows))
     atomic_write_text(out / "ablation.md", ablation_markdown(out, variants, rows))
+    with matplotlib.style.context(["default", STYLE]):
+        for axis, suffix in (("episode", ""), ("own_episodes", "_own")):
+            save_figure(plot_advantages(rows, axis, x_values, x_label), out / f"ablation{suffix}")
+
+
+# ---------------------------------------------------------------------------------------------
+# Figures
+
+
+def plot_advantages(rows: Sequence[dict], axis: str = "episode", x_values=None, x_label=None,
+                    ax=None):
+    """Observation's AUC advantage per behavior under each variant, with 95% intervals.
+
+    rows: ``ablation_rows`` output. With ``x_values`` ({variant: number}) the variants are
+    points on a numeric axis (a sensitivity curve per behavior); otherwise one group of bars
+    per variant. Returns the axes."""
+    from matplotlib.figure import Figure
+
+    from repro.analysis.plots import MODULE_COLORS
+
+    if ax is None:
+        ax = Figure(figsize=(7.0, 3.4), layout="constrained").add_subplot()
+    mine = [r for r in rows if r["axis"] == axis]
+    variants = list(dict.fromkeys(r["variant"] for r in mine))
+    behaviors = list(dict.fromkeys(r["behavior"] for r in mine))
+    index = {(r["variant"], r["behavior"]): r for r in mine}
+    width = 0.8 / max(1, len(behaviors))
+    for j, b in enumerate(behaviors):
+        pts = [(v, index[(v, b)]) for v in variants if (v, b) in index]
+        if x_values:
+            pts = sorted((p for p in pts if p[0] in x_values), key=lambda p: x_values[p[0]])
+            xs = np.array([x_values[v] for v, _ in pts], dtype=float)
+        else:
+            xs = np.array([variants.index(v) for v, _ in pts]) - 0.4 + width * (j + 0.5)
+        ys = np.array([r["advantage"] for _, r in pts])
+        err = np.array([[r["advantage"] - r["ci_low"] for _, r in pts],
+                        [r["ci_high"] - r["advantage"] for _, r in pts]])
+        color = MODULE_COLORS.get(b)
+        if x_values:
+            ax.errorbar(xs, ys, yerr=err, marker="o", capsize=3, label=b, color=color)
+        else:
+            ax.bar(xs, ys, width=width, yerr=err, capsize=2, label=b, color=color, alpha=0.85)
+    ax.axhline(0, color="black", lw=0.8)
+    if not x_values:
+        ax.set_xticks(range(len(variants)), variants, rotation=20, ha="right")
+    else:
+        ax.set_xlabel(x_label or "")
+    ax.set_ylabel("AUC advantage of success rate\n(observation − self)")
+    ax.set_title("observation's learning-speed advantage, mean and 95% interval over seeds"
+                 + (" (x: own episodes)" if axis == "own_episodes" else ""))
+    ax.legend(ncols=min(len(behaviors), 5), loc="best")
+    return ax
+
+
+def plot_advantage_vs_difficulty(points: Sequence[dict], ax=None):
+    """The paper's explanation of where observation helps: advantage against how often random
+    exploration already succeeds. ``points``: dicts with world, behavior, random_success,
+    advantage, ci_low, ci_high (``difficulty_points``). Returns the axes."""
+    from matplotlib.figure import Figure
+
+    from repro.analysis.plots import MODULE_COLORS
+
+    if ax is None:
+        ax = Figure(figsize=(5.2, 3.6), layout="constrained").add_subplot()
+    markers = {"soccer": "o", "tabletop": "s"}
+    for p in points:
+        ax.errorbar([p["random_success"]], [p["advantage"]],
+                    yerr=[[p["advantage"] - p["ci_low"]], [p["ci_high"] - p["advantage"]]],
+                    marker=markers.get(p["world"], "^"), color=MODULE_COLORS.get(p["behavior"]),
+                    capsize=3, ls="none")
+        ax.annotate(p["behavior"], (p["random_success"], p["advantage"]), fontsize=7,
+                    xytext=(4, 3), textcoords="offset points")
+    ax.axhline(0, color="black", lw=0.8)
+    ax.set_xlabel("success of random exploration (held random actions, one learning episode)")
+    ax.set_ylabel("AUC advantage of success rate\n(observation − self)")
+    ax.set_title("observation's advantage against task difficulty\n"
+                 "(circles: soccer, squares: tabletop; bars: 95% interval over seeds)")
+    return ax
+
+
+def difficulty_points(results_dirs: Sequence[Path], difficulty: Sequence[Mapping[str, float]],
+                      axis: str = "episode") -> list[dict]:
+    """For every behavior of every results directory: world, difficulty (``difficulty[i]``
+    maps behavior -> random-exploration success for ``results_dirs[i]``) and advantage."""
+    points = []
+    for d, diff in zip(results_dirs, difficulty):
+        rows = read_metrics(Path(d) / "metrics.csv")
+        world = world_name(d) or Path(d).name
+        for b in behaviors_of(rows):
+            value, lo, hi = advantage(rows, b, axis)
+            points.append({"world": world, "behavior": b, "axis": axis, "advantage": value,
+                           "ci_low": lo, "ci_high": hi, "random_success": diff[b]})
+    return points
+
+
+def save_figure(ax, stem: Path) -> list[Path]:
+    """PNG and PDF of the figure holding ``ax``, in the results' fixed style and metadata."""
+    from repro.analysis.plots import _save
+
+    return _save(ax.figure, Path(stem))

@@ -41,6 +41,8 @@ class AblationSpec(_Model):
     overrides: Overrides = ()
     variants: dict[Annotated[str, Field(pattern=r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$")],
                    Overrides]
+    x_label: str | None = None  # a numeric parameter the variants vary (a sensitivity study)
+    x_values: dict[str, float] | None = None  # variant -> value of that parameter
 
 
 def load_ablation(path: str | os.PathLike) -> tuple[AblationSpec, dict[str, Protocol]]:
@@ -81,5 +83,5 @@ def run_ablation(path: str | os.PathLike, out: Path, jobs: int = 1, progress: bo
     for name in chosen:
         run_protocol(protocols[name], out / name, jobs=jobs, progress=progress)
     done = [n for n in protocols if (out / n / "metrics.csv").exists()]
-    write_ablation(out, {n: spec.variants[n] for n in done})
+    write_ablation(out, {n: spec.variants[n] for n in done}, spec.x_values, spec.x_label)
     return out

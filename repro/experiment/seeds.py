@@ -13,6 +13,7 @@ PURPOSES = {
     "observation": 2,  # starts, expert noise, observer noise and order of observed episodes
     "evaluation_demos": 3,  # the fixed recognition set (shared by all conditions of a seed)
     "evaluation": 4,  # tie-breaking of greedy evaluation rollouts
+    "difficulty": 5,  # random-exploration rollouts that measure how hard a behavior is
 }
 
 

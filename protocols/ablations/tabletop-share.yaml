@@ -1,0 +1,10 @@
+# Sensitivity of observation's advantage to the share of each 15-episode loop spent watching
+# (observe k, learn 15 - k), tabletop.
+base: ../tabletop.yaml
+overrides: [seeds=5, evaluation.demonstrations=1]
+variants:
+  observe_3: ["conditions={self: [{learn: 15}], observation: [{observe: 3}, {learn: 12}]}"]
+  observe_5: []
+  observe_8: ["conditions={self: [{learn: 15}], observation: [{observe: 8}, {learn: 7}]}"]
+x_label: "observation episodes per 15-episode loop"
+x_values: {observe_3: 3, observe_5: 5, observe_8: 8}
