@@ -4,7 +4,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: venv test lint demo reproduce bench clean
+.PHONY: venv test lint demo reproduce ablations bench clean
 
 # The venv is rebuilt when missing or when pyproject.toml changed since the last install.
 $(STAMP): pyproject.toml
@@ -31,6 +31,16 @@ reproduce: $(STAMP)
 	$(BIN)/repro run protocols/tabletop.yaml
 	@echo
 	@echo "Results: results/soccer/ and results/tabletop/ (summary.md, figures/)"
+
+# Readings of the paper side by side, and sensitivity to eta and to the observation share
+# (reduced scale: 5 seeds per condition; see protocols/ablations/*.yaml).
+ablations: $(STAMP)
+	$(BIN)/repro ablate protocols/ablations/soccer.yaml
+	$(BIN)/repro ablate protocols/ablations/tabletop.yaml
+	$(BIN)/repro ablate protocols/ablations/soccer-eta.yaml
+	$(BIN)/repro ablate protocols/ablations/soccer-share.yaml
+	$(BIN)/repro ablate protocols/ablations/tabletop-share.yaml
+	$(BIN)/repro difficulty results/soccer results/tabletop --out results/difficulty
 
 bench: $(STAMP)
 	$(BIN)/repro bench

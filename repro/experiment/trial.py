@@ -243,9 +243,15 @@ class _Trial:
 
     # -- evaluation -----------------------------------------------------------------------
     def greedy(self, j: int, s: int) -> int:
-        q = self.modules[j].q_values(s)
-        best = q >= q.max() - 1e-12
-        return int(np.argmax(np.where(best, self.preference[j][s], -1.0)))
+        """Greedy action of module j in state s; memoized for one evaluation point, during
+        which the values do not change."""
+        policy = self.policy[j]
+        a = policy.get(s)
+        if a is None:
+            q = self.modules[j].q_values(s)
+            best = q >= q.max() - 1e-12
+            a = policy[s] = int(np.argmax(np.where(best, self.preference[j][s], -1.0)))
+        return a
 
     def success(self, j: int, p_index: int) -> bool:
         """Greedy rollout of module j from placement ``p_index``. Physics is deterministic, so a
@@ -277,6 +283,7 @@ class _Trial:
         return ok
 
     def evaluate(self, episode: int, own: int, condition: str, seed: int, traces: bool):
+        self.policy = [{} for _ in self.modules]
         rows = []
         r = self.p.recognition
         per_behavior: dict[int, list] = {j: [] for j in range(len(self.modules))}
