@@ -1,6 +1,10 @@
 # Sensitivity of observation's advantage to eta (V' = max(V, eta^n V^o)), soccer.
 base: ../soccer.yaml
-overrides: [seeds=5, evaluation.placements=126, evaluation.demonstrations=1]
+# Readings pinned to SPEC.md's defaults (see soccer.yaml in this folder).
+overrides: [seeds=5, evaluation.placements=126, evaluation.demonstrations=1,
+            learner.untried=self_loop, learner.action_hold=until_change,
+            learner.eta_count=transition, observation.collapse_repeats=false,
+            observation.show=null, learner.episode_steps=100]
 variants:
   eta_0.5: [learner.eta=0.5]
   eta_0.7: [learner.eta=0.7]

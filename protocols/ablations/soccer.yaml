@@ -3,7 +3,12 @@
 # condition and every 4th evaluation placement, enough to see which way each reading moves
 # observation's advantage; the default protocol is then run at full scale.
 base: ../soccer.yaml
-overrides: [seeds=5, evaluation.placements=126, evaluation.demonstrations=1]
+# The readings varied below are pinned here to SPEC.md's defaults, so every variant differs
+# from `default` in exactly one reading, whatever soccer.yaml's own defaults become.
+overrides: [seeds=5, evaluation.placements=126, evaluation.demonstrations=1,
+            learner.untried=self_loop, learner.action_hold=until_change,
+            learner.eta_count=transition, observation.collapse_repeats=false,
+            observation.show=null, learner.episode_steps=100]
 variants:
   default: []
   untried_zero: [learner.untried=zero]          # never-tried actions valued 0, not as a stay

@@ -1,7 +1,11 @@
 # Readings of the paper it leaves open, side by side on the tabletop world
 # (`repro ablate protocols/ablations/tabletop.yaml`). 5 seeds per condition, every placement.
 base: ../tabletop.yaml
-overrides: [seeds=5, evaluation.demonstrations=1]
+# Readings pinned to SPEC.md's defaults (see soccer.yaml in this folder).
+overrides: [seeds=5, evaluation.demonstrations=1,
+            learner.untried=self_loop, learner.action_hold=until_change,
+            learner.eta_count=transition, observation.collapse_repeats=false,
+            observation.show=null, learner.episode_steps=60]
 variants:
   default: []
   untried_zero: [learner.untried=zero]
