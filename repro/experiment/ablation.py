@@ -15,7 +15,9 @@ variants side by side.
 
 from __future__ import annotations
 
+import json
 import os
+import shutil
 from pathlib import Path
 from typing import Annotated
 
@@ -67,6 +69,25 @@ def load_ablation(path: str | os.PathLike) -> tuple[AblationSpec, dict[str, Prot
     return spec, protocols
 
 
+def _reuse_identical(protocol: Protocol, target: Path, root: Path) -> None:
+    """Seed ``target`` with the finished trials of another ablation's variant that resolves
+    to the same protocol (e.g. the baseline shared by several ablation files): a trial is a
+    pure function of its protocol, so its file is the same whoever ran it."""
+    if (target / "trials").is_dir() and any((target / "trials").iterdir()):
+        return
+    ident = protocol.identity()
+    for other in sorted(root.glob("*/*/identity.json")):
+        try:
+            same = json.loads(other.read_text()).get("identity") == ident
+        except (OSError, ValueError):
+            continue
+        if same and other.parent != target:
+            for sub in ("trials", "models"):
+                if (other.parent / sub).is_dir():
+                    shutil.copytree(other.parent / sub, target / sub, dirs_exist_ok=True)
+            return
+
+
 def run_ablation(path: str | os.PathLike, out: Path, jobs: int = 1, progress: bool = True,
                  variants: list[str] | None = None) -> Path:
     """Run every variant (or those named) into ``out/<variant>/``, then the side-by-side
@@ -81,6 +102,7 @@ def run_ablation(path: str | os.PathLike, out: Path, jobs: int = 1, progress: bo
             raise ReproError(f"unknown variant {name!r} (known: {', '.join(protocols)})",
                              str(path))
     for name in chosen:
+        _reuse_identical(protocols[name], out / name, out.parent)
         run_protocol(protocols[name], out / name, jobs=jobs, progress=progress)
     done = [n for n in protocols if (out / n / "metrics.csv").exists()]
     write_ablation(out, {n: spec.variants[n] for n in done}, spec.x_values, spec.x_label)
