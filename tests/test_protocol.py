@@ -134,3 +134,11 @@ def test_world_parameters_are_checked(tmp_path):
 def test_protocol_from_data_for_the_python_api():
     p = protocol_from_data({"name": "t", "world": {"name": "soccer"}, "episodes": 3})
     assert p.episodes == 3 and set(p.conditions) == {"self", "observation"}
+
+
+@pytest.mark.parametrize("world, first", [("soccer", "approach_ball"),
+                                          ("tabletop", "red_to_magenta")])
+def test_behaviors_default_to_all_of_the_world(world, first):
+    p = protocol_from_data({"name": "t", "world": {"name": world}})
+    assert p.behavior_names()[0] == first and len(p.behavior_names()) in (4, 5)
+    assert p.shown_behaviors() == p.behavior_names()

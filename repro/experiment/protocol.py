@@ -178,9 +178,9 @@ class Protocol(_Model):
         """The behaviors learned, in the world's order when not given."""
         if self.behaviors is not None:
             return self.behaviors
-        from repro.worlds import world_class
+        from repro.worlds import make_world
 
-        return tuple(b.name for b in world_class(self.world.name).behaviors)
+        return tuple(b.name for b in make_world(self.world.name, self.world.params).behaviors)
 
     def shown_behaviors(self) -> tuple[str, ...]:
         """What the demonstrator shows in observation episodes."""
