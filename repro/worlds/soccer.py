@@ -603,6 +603,7 @@ class SoccerEpisode:
         self._n = 0
         space = geometry.new_space(p.collision_slop, p.solver_iterations)
         self.space = space
+        self._stepper = geometry.stepper(space)
         e, f = p.elasticity, p.surface_friction
         self._build_walls(space, p)
         (ax, ay), (bx, by), (tx, ty) = ((float(x), float(y)) for x, y in points)
@@ -681,7 +682,7 @@ class SoccerEpisode:
         x0, x1, y0, y1 = w._box
         stop_bit = 0 if stop_on is None else 1 << stop_on
         flags = 0
-        space_step, dt = self.space.step, self.dt
+        space_step, dt = self._stepper, self.dt
         n = 0
         for n in range(1, self.substeps + 1):  # noqa: B007 - n is the substeps run
             space_step(dt)

@@ -478,6 +478,7 @@ class TabletopEpisode:
 
         space = geometry.new_space(p.collision_slop, p.solver_iterations)
         self.space = self._space = space  # this rollout's own pymunk.Space
+        self._stepper = geometry.stepper(space)
         w, d, t = p.table_width, p.table_depth, p.wall_thickness
         for a, b in (
             ((-t, -t), (w + t, -t)),
@@ -569,17 +570,17 @@ class TabletopEpisode:
         watch_b = (abs(bx - mx) <= w and abs(by - my) <= w) or (
             abs(bx - cx) <= w and abs(by - cy) <= w
         )
-        space, dt, n = self._space, self._dt, self._substeps
+        space_step, dt, n = self._stepper, self._dt, self._substeps
         f0 = f1 = f2 = f3 = False
         g0 = g1 = g2 = g3 = False
         if not (watch_r or watch_b):
             for _ in range(n):
-                space.step(dt)
+                space_step(dt)
             k = n
         else:
             ha = self._ha
             for k in range(1, n + 1):  # noqa: B007 (k is the steps taken)
-                space.step(dt)
+                space_step(dt)
                 if watch_r:
                     rx, ry = red.position
                     g0 = abs(rx - mx) <= ha and abs(ry - my) <= ha
