@@ -9,7 +9,7 @@ episodes of either kind have passed, with an evaluation at episode 0 and after e
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -97,12 +97,117 @@ def build_modules(protocol: Protocol, world: World) -> list[BehaviorModule]:
     return modules
 
 
+# -- greedy evaluation rollouts: one code path for this process and for other workers ---------
+# A map over chunks, like the builtin ``map``: ``rollout_map(fn, chunks)`` returns (or yields)
+# ``fn(chunk)`` for every chunk, in order; where and in what order it runs them is its business.
+RolloutMap = Callable[[Callable, Sequence], Iterable]
+Rollout = tuple[tuple, tuple, bool]  # (states decided in, greedy actions taken, goal reached)
+
+
+class GreedyPolicy:
+    """Greedy action of one module: max ``Q(s, .)``, ties within 1e-12 broken by a fixed
+    preference array, so the policy is a function of Q alone. Memoized; valid while the
+    module's values do not change (one evaluation point).
+
+    Args:
+        module: the module whose ``q_values`` rank the actions.
+        preference: (n_states, n_actions) floats in [0, 1), the tie-break order.
+        memo: known ``{state: action}`` of these same values, to start from.
+    """
+
+    def __init__(self, module: BehaviorModule, preference: np.ndarray,
+                 memo: dict[int, int] | None = None):
+        self.module = module
+        self.preference = preference
+        self.memo: dict[int, int] = dict(memo or {})
+
+    def __call__(self, s: int) -> int:
+        a = self.memo.get(s)
+        if a is None:
+            q = self.module.q_values(s)
+            best = q >= q.max() - 1e-12
+            a = self.memo[s] = int(np.argmax(np.where(best, self.preference[s], -1.0)))
+        return a
+
+
+def hold(world: World, module: BehaviorModule, col: int, episode, action: int, s_target: int,
+         steps_left: int, limit: int):
+    """Run ``action`` for one control period, or (``limit`` > 1, ``until_change``) until
+    ``module``'s state changes from ``s_target``, its goal (world column ``col``) holds,
+    ``limit`` periods pass or ``steps_left`` run out. Returns (state vars (n_vars,), goal flags
+    now (n_behaviors,), goal flags latched during the hold (n_behaviors,), periods)."""
+    latched = np.zeros(len(world.behaviors), dtype=bool)
+    periods = 0
+    while True:
+        latched |= episode.step(action, stop_on=col)
+        periods += 1
+        frame = episode.frame()
+        x = world.state_vars(frame)
+        if latched[col] or periods >= min(limit, steps_left):
+            break
+        if module.project(x, False) != s_target:
+            break
+    return x, world.goals(frame), latched, periods
+
+
+def greedy_rollout(world: World, module: BehaviorModule, col: int, policy: GreedyPolicy,
+                   placement, steps: int, limit: int) -> Rollout:
+    """One greedy rollout of ``module`` from ``placement`` for at most ``steps`` periods."""
+    episode = world.new_episode(placement, "learner")
+    frame = episode.frame()
+    x, flags = world.state_vars(frame), world.goals(frame)
+    visited, actions, done = [], [], 0
+    ok = bool(flags[col])
+    while not ok and done < steps:
+        s = module.project(x, False)
+        a = policy(s)
+        visited.append(s)
+        actions.append(a)
+        x, flags, latched, periods = hold(world, module, col, episode, a, s, steps - done, limit)
+        done += periods
+        ok = bool(latched[col])
+    return tuple(visited), tuple(actions), ok
+
+
+@dataclass(frozen=True)
+class RolloutChunk:
+    """Everything a worker needs to run some greedy rollouts of one evaluation point, as plain
+    data. ``modules``: module index j -> (``BehaviorModule.state_dict()``, the module's world
+    goal column, its (n_states, n_actions) preference array, its greedy choices known so far
+    as ``{state: action}``); ``items``: (j, placement) per rollout; ``steps`` and ``limit``
+    as for ``greedy_rollout``."""
+
+    world_name: str
+    world_params: dict
+    steps: int
+    limit: int
+    modules: dict
+    items: tuple
+
+
+def simulate_rollouts(chunk: RolloutChunk) -> list[Rollout]:
+    """The rollouts of ``chunk.items``, in order: the same ``greedy_rollout`` as in the trial's
+    own process, on a rebuilt world and rebuilt modules (physics and values are exact copies,
+    so the outcomes are the same bits)."""
+    world = make_world(chunk.world_name, chunk.world_params)
+    modules, policies, cols = {}, {}, {}
+    for j, (state, col, preference, memo) in chunk.modules.items():
+        modules[j] = BehaviorModule.from_state_dict(state)
+        policies[j] = GreedyPolicy(modules[j], preference, memo)
+        cols[j] = col
+    return [greedy_rollout(world, modules[j], cols[j], policies[j], placement, chunk.steps,
+                           chunk.limit) for j, placement in chunk.items]
+
+
 class _Trial:
     """The state of one running trial; methods in the order the protocol runs them."""
 
-    def __init__(self, protocol: Protocol, condition: str, seed_index: int):
+    def __init__(self, protocol: Protocol, condition: str, seed_index: int,
+                 rollout_map: RolloutMap | None = None, rollout_chunks: int = 1):
         p = protocol
         self.p = p
+        self.rollout_map = rollout_map
+        self.rollout_chunks = rollout_chunks
         self.world = make_world(p.world.name, p.world.params)
         self.modules = build_modules(p, self.world)
         world_names = [b.name for b in self.world.behaviors]
@@ -113,6 +218,7 @@ class _Trial:
         self.history_labels: list[str] = []
         self.learn_steps = p.learner.episode_steps or self.world.episode_steps
         self.eval_steps = p.evaluation.steps or self.world.episode_steps
+        self.hold_limit = 1 if p.learner.action_hold == "fixed" else p.learner.max_hold
         self.rng_learn = seeds.stream(p.seed, condition, seed_index, "learning")
         self.rng_obs = seeds.stream(p.seed, condition, seed_index, "observation")
         # Shared by the conditions of a seed: at episode 0 they are the same learner, and are
@@ -174,21 +280,8 @@ class _Trial:
         """Run ``action`` for one control period, or (``until_change``) until the target
         module's state changes, its goal holds, ``max_hold`` periods pass or the episode ends.
         Returns (state vars, goal flags now, goal flags latched during the hold, periods)."""
-        col = self.goal_col[target]
-        latched = np.zeros(len(self.world.behaviors), dtype=bool)
-        module = self.modules[target]
-        periods = 0
-        limit = 1 if self.p.learner.action_hold == "fixed" else self.p.learner.max_hold
-        while True:
-            latched |= episode.step(action, stop_on=col)
-            periods += 1
-            frame = episode.frame()
-            x = self.world.state_vars(frame)
-            if latched[col] or periods >= min(limit, steps_left):
-                break
-            if module.project(x, False) != s_target:
-                break
-        return x, self.world.goals(frame), latched, periods
+        return hold(self.world, self.modules[target], self.goal_col[target], episode, action,
+                    s_target, steps_left, self.hold_limit)
 
     def learning_episode(self) -> None:
         """One own episode practising the next behavior in round-robin; every module learns
@@ -245,45 +338,67 @@ class _Trial:
     def greedy(self, j: int, s: int) -> int:
         """Greedy action of module j in state s; memoized for one evaluation point, during
         which the values do not change."""
-        policy = self.policy[j]
-        a = policy.get(s)
-        if a is None:
-            q = self.modules[j].q_values(s)
-            best = q >= q.max() - 1e-12
-            a = policy[s] = int(np.argmax(np.where(best, self.preference[j][s], -1.0)))
-        return a
+        return self.policy[j](s)
 
-    def success(self, j: int, p_index: int) -> bool:
-        """Greedy rollout of module j from placement ``p_index``. Physics is deterministic, so a
-        rollout whose greedy action is unchanged at every decision it made last time has the
-        same outcome and is not simulated again."""
-        key = (j, p_index)
-        cached = self.eval_cache.get(key)
-        if cached is not None:
-            visited, actions, ok = cached
-            if all(self.greedy(j, s) == a for s, a in zip(visited, actions)):
-                self.eval_reused += 1
-                return ok
-        self.eval_simulated += 1
-        module, col = self.modules[j], self.goal_col[j]
-        episode = self.world.new_episode(self.placements[p_index], "learner")
-        frame = episode.frame()
-        x, flags = self.world.state_vars(frame), self.world.goals(frame)
-        visited, actions, steps = [], [], 0
-        ok = bool(flags[col])
-        while not ok and steps < self.eval_steps:
-            s = module.project(x, False)
-            a = self.greedy(j, s)
-            visited.append(s)
-            actions.append(a)
-            x, flags, latched, periods = self.hold(episode, j, a, s, self.eval_steps - steps)
-            steps += periods
-            ok = bool(latched[col])
-        self.eval_cache[key] = (tuple(visited), tuple(actions), ok)
-        return ok
+    def successes(self) -> list[int]:
+        """Per module, the number of evaluation placements its greedy rollout reaches the goal
+        from. Physics is deterministic, so a rollout whose greedy action is unchanged at every
+        decision it made last time has the same outcome and is not simulated again; all the
+        others are simulated by ``simulate``."""
+        n = len(self.placements)
+        outcome: dict[tuple[int, int], bool] = {}
+        todo = []
+        for j in range(len(self.modules)):
+            for i in range(n):
+                cached = self.eval_cache.get((j, i))
+                if cached is not None:
+                    visited, actions, ok = cached
+                    if all(self.greedy(j, s) == a for s, a in zip(visited, actions)):
+                        self.eval_reused += 1
+                        outcome[j, i] = ok
+                        continue
+                todo.append((j, i))
+        self.eval_simulated += len(todo)
+        for key, rollout in zip(todo, self.simulate(todo), strict=True):
+            self.eval_cache[key] = rollout
+            outcome[key] = rollout[2]
+        return [sum(outcome[j, i] for i in range(n)) for j in range(len(self.modules))]
+
+    def simulate(self, todo: list[tuple[int, int]]) -> list[Rollout]:
+        """Greedy rollouts of (module j, placement i) for each of ``todo``, in order. Without
+        a ``rollout_map`` (or with too little to split) they run here on the live modules;
+        otherwise as ``rollout_chunks`` chunks through ``rollout_map(simulate_rollouts, .)``."""
+        n_chunks = min(self.rollout_chunks, len(todo))
+        if self.rollout_map is None or n_chunks < 2:
+            return [greedy_rollout(self.world, self.modules[j], self.goal_col[j], self.policy[j],
+                                   self.placements[i], self.eval_steps, self.hold_limit)
+                    for j, i in todo]
+        # Dealt round-robin: ``todo`` is ordered by module, and one module's rollouts tend to
+        # cost alike (all failing at full length, say), so contiguous slices would be uneven.
+        parts = [todo[k::n_chunks] for k in range(n_chunks)]
+        states = {}
+        chunks = []
+        for part in parts:
+            needed = sorted({j for j, _ in part})
+            for j in needed:
+                if j not in states:
+                    states[j] = self.modules[j].state_dict()
+            chunks.append(RolloutChunk(
+                world_name=self.p.world.name, world_params=dict(self.p.world.params),
+                steps=self.eval_steps, limit=self.hold_limit,
+                modules={j: (states[j], self.goal_col[j], self.preference[j],
+                             dict(self.policy[j].memo)) for j in needed},
+                items=tuple((j, self.placements[i]) for j, i in part)))
+        results = [list(r) for r in self.rollout_map(simulate_rollouts, chunks)]
+        if [len(r) for r in results] != [len(part) for part in parts]:
+            raise RuntimeError("rollout_map returned a different number of rollouts")
+        out: list[Rollout] = [None] * len(todo)  # type: ignore[list-item]
+        for k, r in enumerate(results):
+            out[k::n_chunks] = [(tuple(v), tuple(a), bool(ok)) for v, a, ok in r]
+        return out
 
     def evaluate(self, episode: int, own: int, condition: str, seed: int, traces: bool):
-        self.policy = [{} for _ in self.modules]
+        self.policy = [GreedyPolicy(m, pref) for m, pref in zip(self.modules, self.preference)]
         rows = []
         r = self.p.recognition
         per_behavior: dict[int, list] = {j: [] for j in range(len(self.modules))}
@@ -307,8 +422,7 @@ class _Trial:
                             "t": round(t * dt, 9), "value": float(v[t]),
                             "reliability": float(gi[t]),
                         })
-        for j, m in enumerate(self.modules):
-            wins = sum(self.success(j, i) for i in range(len(self.placements)))
+        for j, (m, wins) in enumerate(zip(self.modules, self.successes())):
             rec = per_behavior[j]
             rows.append({
                 "condition": condition, "seed": seed, "episode": episode, "own_episodes": own,
@@ -325,11 +439,17 @@ def run_trial(
     condition: str,
     seed_index: int,
     progress: Callable[[int], None] | None = None,
+    rollout_map: RolloutMap | None = None,
+    rollout_chunks: int = 1,
 ) -> TrialResult:
     """Run one trial. ``progress(n)`` is called after each evaluation point with n = 1.
+    ``rollout_map`` (a map like the builtin, e.g. onto other workers) runs each evaluation
+    point's simulated rollouts as ``rollout_chunks`` chunks of ``simulate_rollouts``; without
+    it they run in this process.
 
-    Returns a ``TrialResult``; identical inputs give identical results, bit for bit."""
-    trial = _Trial(protocol, condition, seed_index)
+    Returns a ``TrialResult``; identical inputs give identical results, bit for bit, whatever
+    the map and the chunk count."""
+    trial = _Trial(protocol, condition, seed_index, rollout_map, rollout_chunks)
     result = TrialResult(condition=condition, seed=seed_index)
     points = evaluation_points(protocol, condition)
     phases = protocol.conditions[condition]
