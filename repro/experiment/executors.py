@@ -7,6 +7,7 @@ from __future__ import annotations
 import os
 import queue
 import threading
+import uuid
 from collections.abc import Callable, Sequence
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
@@ -17,6 +18,7 @@ from repro.experiment.trial import TrialResult, run_trial
 
 WORKER_RETRIES = 2  # times a trial is resubmitted after its worker process died
 CONNECT_TIMEOUT = 30  # seconds to reach a Dask scheduler before giving up
+ROLLOUT_KEY_PREFIX = "rollouts-"  # Dask keys of evaluation chunks split off a trial
 
 OnResult = Callable[[object, TrialResult], None]
 OnProgress = Callable[[int], None]
@@ -38,10 +40,29 @@ def _run_in_worker(protocol: Protocol, key) -> TrialResult:
     return run_trial(protocol, key.condition, key.seed, progress=_report)
 
 
-def execute_trial(protocol: Protocol, condition: str, seed: int) -> TrialResult:
-    """The unit of work shipped to a Dask worker (a plain module-level function)."""
+def execute_trial(protocol: Protocol, condition: str, seed: int,
+                  rollout_chunks: int = 1) -> TrialResult:
+    """The unit of work shipped to a Dask worker (a plain module-level function). With
+    ``rollout_chunks`` > 1 each evaluation point's rollouts are split into that many tasks
+    for the other workers of the cluster."""
     _single_thread_env()
+    if rollout_chunks > 1:
+        return run_trial(protocol, condition, seed, rollout_map=_dask_rollout_map,
+                         rollout_chunks=rollout_chunks)
     return run_trial(protocol, condition, seed)
+
+
+def _dask_rollout_map(fn, chunks) -> list:
+    """``fn`` over ``chunks`` as tasks of the cluster this task runs on, results in order."""
+    from distributed import worker_client
+
+    tag = uuid.uuid4().hex
+    # worker_client secedes this task from its worker's thread pool while it waits, so the
+    # thread it held can run one of the chunks instead of idling.
+    with worker_client() as client:
+        futures = client.map(fn, chunks, pure=False,
+                             key=[f"{ROLLOUT_KEY_PREFIX}{tag}-{k}" for k in range(len(chunks))])
+        return client.gather(futures)
 
 
 def _single_thread_env() -> None:
@@ -123,7 +144,9 @@ def run_dask(protocol: Protocol, keys: Sequence, on_result: OnResult, on_progres
     """Run trials on a Dask cluster: the one at ``scheduler`` (``tcp://HOST:PORT``), or, with
     ``scheduler=None``, a ``LocalCluster`` of ``jobs`` single-threaded worker processes bound
     to 127.0.0.1 (dashboard on a free port). Dask reschedules the task of a worker that dies;
-    results come back to this process, which alone writes files."""
+    results come back to this process, which alone writes files. With fewer trials than
+    worker threads, each trial splits its evaluation rollouts into one task per thread, so the
+    whole cluster works (results are the same bytes either way)."""
     try:
         from distributed import Client, LocalCluster, as_completed
     except ImportError:
@@ -142,9 +165,11 @@ def run_dask(protocol: Protocol, keys: Sequence, on_result: OnResult, on_progres
     except (OSError, TimeoutError) as exc:
         raise ReproError(f"cannot reach the Dask scheduler ({exc})", scheduler) from None
     try:
+        threads = sum(client.nthreads().values())
+        chunks = threads if len(keys) < threads else 1
         futures = {}
         for key in keys:
-            fut = client.submit(execute_trial, protocol, key.condition, key.seed,
+            fut = client.submit(execute_trial, protocol, key.condition, key.seed, chunks,
                                 key=f"trial-{protocol.identity()}-{key.stem}", pure=False,
                                 retries=WORKER_RETRIES)
             futures[fut] = key
