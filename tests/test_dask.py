@@ -1,20 +1,24 @@
 """A real Dask cluster on loopback: same bytes as the local pool; a killed worker loses and
-duplicates nothing."""
+duplicates nothing; a trial alone on the cluster splits its evaluation over the workers."""
 
 from __future__ import annotations
 
 import filecmp
 import os
+import random
 import signal
 import threading
 import time
 
+import numpy as np
 import pytest
 
 distributed = pytest.importorskip("distributed")  # the optional extra; make test installs it
 
+from repro.experiment.executors import ROLLOUT_KEY_PREFIX  # noqa: E402
 from repro.experiment.protocol import protocol_from_data  # noqa: E402
 from repro.experiment.runner import ResultsDir, run_protocol  # noqa: E402
+from repro.experiment.trial import run_trial  # noqa: E402
 
 DATA = {
     "name": "tiny-dask", "world": {"name": "soccer"}, "behaviors": ["approach_goal", "shoot"],
@@ -22,6 +26,9 @@ DATA = {
     "evaluation": {"placements": 8, "demonstrations": 1, "steps": 40},
     "learner": {"episode_steps": 40}, "episodes": 12, "seeds": 3,
 }
+# One trial: fewer trials than the cluster's workers, so its evaluation is split.
+ONE = {**DATA, "name": "tiny-dask-one", "seeds": 1,
+       "conditions": {"observation": DATA["conditions"]["observation"]}}
 
 
 @pytest.fixture(scope="module")
@@ -99,3 +106,49 @@ def test_unreachable_scheduler_is_one_clear_error(tmp_path, monkeypatch):
         run_protocol(protocol_from_data(DATA), tmp_path / "x", progress=False, plots=False,
                      executor="dask", scheduler="tcp://127.0.0.1:1")
     assert "Dask scheduler" in str(info.value)
+
+
+def _rollout_chunks_run(dask_worker) -> list:
+    """Keys of the evaluation chunks this worker computed (its log outlives the tasks)."""
+    return sorted({str(e[0]) for e in dask_worker.state.log
+                   if str(e[0]).startswith(ROLLOUT_KEY_PREFIX)
+                   and e[1:3] == ("executing", "memory")})
+
+
+def test_a_lone_trial_splits_its_evaluation_over_the_cluster(cluster, tmp_path):
+    local, out = tmp_path / "local", tmp_path / "dask"
+    run_protocol(protocol_from_data(ONE), local, jobs=1, progress=False, plots=False)
+    with distributed.Client(cluster.scheduler_address) as client:
+        client.wait_for_workers(2, timeout=60)  # a worker killed by another test comes back
+        before = client.run(_rollout_chunks_run)
+        run_protocol(protocol_from_data(ONE), out, progress=False, plots=False,
+                     executor="dask", scheduler=cluster.scheduler_address)
+        after = client.run(_rollout_chunks_run)
+    assert same(local, out, ("metrics.csv", "summary.csv", "traces.csv", "diagnostics.json"))
+    stem = "observation-seed0.npz"
+    assert filecmp.cmp(local / "models" / stem, out / "models" / stem, shallow=False)
+    ran = {w: set(after[w]) - set(before.get(w, [])) for w in after}
+    assert sum(map(len, ran.values())) >= 4, ran  # two chunks at each of several points
+    assert all(ran.values()), ran  # and both workers took some
+
+
+def test_a_rollout_map_changes_no_result():
+    protocol = protocol_from_data(ONE)
+    calls = []
+
+    def shuffled(fn, chunks):
+        order = list(range(len(chunks)))
+        random.Random(len(calls)).shuffle(order)
+        calls.append(len(chunks))
+        done = {k: fn(chunks[k]) for k in order}
+        return [done[k] for k in range(len(chunks))]
+
+    plain = run_trial(protocol, "observation", 0)
+    split = run_trial(protocol, "observation", 0, rollout_map=shuffled, rollout_chunks=3)
+    assert calls and max(calls) == 3
+    assert split.metrics == plain.metrics and split.traces == plain.traces
+    assert split.diagnostics == plain.diagnostics
+    assert split.models.keys() == plain.models.keys()
+    for name, array in plain.models.items():
+        assert split.models[name].dtype == array.dtype
+        assert np.array_equal(split.models[name], array), name
