@@ -178,6 +178,34 @@ def difficulty(results_dirs, out):
 
 @main.command()
 @click.argument("results_dir", type=click.Path(file_okay=False))
+@click.option("--condition", default="observation", show_default=True,
+              help="Whose saved learners to examine.")
+@click.option("--placements", type=click.IntRange(1), default=126, show_default=True,
+              help="Evaluation placements for the rollouts (a spread-out subset).")
+@_user_errors
+def mechanisms(results_dir, condition, placements):
+    """Measure what observation does inside the trained learners of RESULTS_DIR: how much of
+    the state space V^o covers, how many greedy choices it changed, and how well the greedy
+    policy on V^o alone succeeds. Writes mechanisms.csv and mechanisms.md there."""
+    from repro.experiment.mechanisms import COLUMNS, mechanisms_markdown
+    from repro.experiment.mechanisms import mechanisms as measure
+    from repro.fileio import atomic_write_text, csv_text
+
+    path = Path(results_dir)
+    if not (path / "protocol.yaml").is_file() or not (path / "models").is_dir():
+        raise ReproError("no protocol.yaml and models/ here (not a results directory)",
+                         str(path))
+    rows = measure(path, condition=condition, placements=placements)
+    if not rows:
+        raise ReproError(f"no saved learners of condition {condition!r}", str(path / "models"))
+    atomic_write_text(path / "mechanisms.csv", csv_text(COLUMNS, rows))
+    text = mechanisms_markdown(rows)
+    atomic_write_text(path / "mechanisms.md", text)
+    click.echo(text, nl=False)
+
+
+@main.command()
+@click.argument("results_dir", type=click.Path(file_okay=False))
 @_user_errors
 def report(results_dir):
     """Print, for each claim of the paper (C1-C6), the measured quantity with its 95% interval

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import csv
 
+import numpy as np
+
 from click.testing import CliRunner
 
 from repro.cli import main
@@ -55,3 +57,31 @@ def test_a_bad_variant_is_reported_before_anything_runs(tmp_path):
     result = CliRunner().invoke(main, ["ablate", str(tmp_path / "abl.yaml"), "--out", str(out)])
     assert result.exit_code == 2
     assert "learner.untried" in result.output and not out.exists()
+
+
+def test_mechanisms_of_saved_learners(tmp_path):
+    from repro.experiment.mechanisms import observed_q_table
+    from repro.experiment.recognize import load_models
+
+    (tmp_path / "tiny.yaml").write_text(BASE.replace("episodes: 4", "episodes: 8"))
+    out = tmp_path / "run"
+    runner = CliRunner()
+    assert runner.invoke(main, ["run", str(tmp_path / "tiny.yaml"), "--out", str(out),
+                                "--jobs", "1", "--quiet", "--no-plots"]).exit_code == 0
+    result = runner.invoke(main, ["mechanisms", str(out), "--placements", "9"],
+                           catch_exceptions=False)
+    assert result.exit_code == 0, result.output
+    with open(out / "mechanisms.csv") as fh:
+        rows = list(csv.DictReader(fh))
+    assert len(rows) == 2 * 2  # 2 seeds x 2 behaviors of the observation condition
+    for r in rows:
+        for k in ("observed_coverage", "observed_policy_success", "final_success"):
+            assert 0 <= float(r[k]) <= 1
+    # Q^o by hand for one tried pair: mean over its successors of R + gamma V^o
+    _, modules, _ = load_models(out / "models/observation-seed0.npz")
+    m = modules[0]
+    src, act, dst, cnt = m.forward_model()
+    s, a = int(src[0]), int(act[0])
+    sel = (src == s) & (act == a)
+    expect = np.sum(cnt[sel] * (m.reward_model[dst[sel]] + m.gamma * m.observed_value[dst[sel]]))
+    assert np.isclose(observed_q_table(m)[s, a], expect / cnt[sel].sum())

@@ -1,0 +1,138 @@
+"""What observation does inside a trained learner, measured from its saved models.
+
+For the learners of a results directory (``models/<condition>-seed<k>.npz``) and each module:
+
+- ``observed_coverage``: share of the module's states with a positive observed value ``V^o``;
+- ``decided_by_observation``: share of the states where the learner has tried some action in
+  which its greedy choice with ``V'`` (own values and ``eta^n V^o``) shares no action with the
+  greedy choice on its own values alone: decisions that observation changed;
+- ``observed_policy_success``: success rate over evaluation placements of the greedy policy on
+  ``V^o`` alone (``Q^o(s, a) = sum_s' P(s'|s,a) [R(s') + gamma V^o(s')]``, untried actions by
+  the module's ``untried`` rule): how good a guide the observed values are by themselves;
+- ``final_success``: the same rollouts with the learner's own greedy policy, for comparison.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+
+from repro.experiment import seeds
+from repro.experiment.protocol import load_protocol
+from repro.experiment.recognize import load_models
+from repro.experiment.trial import GreedyPolicy, greedy_rollout
+from repro.learning import BehaviorModule
+
+TIE = 1e-12
+
+
+def _greedy_sets(q: np.ndarray) -> list[set]:
+    return [set(np.flatnonzero(row >= row.max() - TIE)) for row in q]
+
+
+def q_table(module: BehaviorModule) -> np.ndarray:
+    """(n_states, n_actions) Q of every state, as ``q_values`` gives it."""
+    return np.array([module.q_values(s) for s in range(module.n_states)])
+
+
+def observed_q_table(module: BehaviorModule) -> np.ndarray:
+    """(n_states, n_actions) ``Q^o``: the learner's own forward model, valued by ``V^o``."""
+    src, act, dst, cnt = module.forward_model()
+    R, Vo, g = module.reward_model, module.observed_value, module.gamma
+    S, A = module.n_states, module.n_actions
+    q = np.zeros((S, A))
+    n = np.zeros((S, A))
+    np.add.at(n, (src, act), cnt)
+    np.add.at(q, (src, act), cnt * (R[dst] + g * Vo[dst]))
+    tried = n > 0
+    q = np.divide(q, n, out=np.zeros_like(q), where=tried)
+    untried = 0.0 if module.untried == "zero" else (R + g * Vo)[:, None]
+    q = np.where(tried, q, untried)
+    q[module.goal] = 0.0
+    return q
+
+
+class _TablePolicy(GreedyPolicy):
+    """Greedy on a fixed Q table (ties by the preference array)."""
+
+    def __init__(self, table: np.ndarray, preference: np.ndarray):
+        super().__init__(None, preference)
+        self.table = table
+
+    def __call__(self, s: int) -> int:
+        a = self.memo.get(s)
+        if a is None:
+            q = self.table[s]
+            best = q >= q.max() - TIE
+            a = self.memo[s] = int(np.argmax(np.where(best, self.preference[s], -1.0)))
+        return a
+
+
+def module_mechanisms(module: BehaviorModule) -> dict[str, float]:
+    """Coverage of ``V^o`` and the share of tried states whose greedy choice it changed."""
+    own = BehaviorModule.from_state_dict(module.state_dict())
+    own.set_observed([])
+    own.plan(warm_start=False)
+    with_obs, alone = _greedy_sets(q_table(module)), _greedy_sets(q_table(own))
+    tried = [s for s in range(module.goal) if module.tried(s).any()]
+    changed = sum(1 for s in tried if not (with_obs[s] & alone[s]))
+    return {
+        "observed_coverage": float(np.mean(module.observed_value[: module.goal] > 0)),
+        "decided_by_observation": changed / len(tried) if tried else float("nan"),
+    }
+
+
+COLUMNS = ("condition", "seed", "behavior", "observed_coverage", "decided_by_observation",
+           "observed_policy_success", "final_success")
+
+
+def mechanisms_markdown(rows: list[dict]) -> str:
+    """Means over seeds per behavior, as a Markdown table."""
+    lines = ["| behavior | V^o > 0 (share of states) | greedy choices changed by V^o "
+             "(share of tried states) | success of greedy on V^o alone | success of the "
+             "learner's greedy policy | seeds |", "|---|---:|---:|---:|---:|---:|"]
+    for b in dict.fromkeys(r["behavior"] for r in rows):
+        mine = [r for r in rows if r["behavior"] == b]
+
+        def mean(k, mine=mine):
+            return float(np.nanmean([r[k] for r in mine]))
+
+        lines.append(f"| {b} | {mean('observed_coverage'):.3f} | "
+                     f"{mean('decided_by_observation'):.3f} | "
+                     f"{mean('observed_policy_success'):.3f} | {mean('final_success'):.3f} | "
+                     f"{len(mine)} |")
+    return "\n".join(lines) + "\n"
+
+
+def mechanisms(results_dir: str | os.PathLike, condition: str = "observation",
+               placements: int = 126) -> list[dict]:
+    """One row per (seed, module) of ``condition``'s saved learners (see the module docstring).
+    Rollouts use every ``ceil(total / placements)``-th evaluation placement."""
+    path = Path(results_dir)
+    proto = load_protocol(path / "protocol.yaml", [f"evaluation.placements={placements}"])
+    rows = []
+    for model in sorted((path / "models").glob(f"{condition}-seed*.npz"),
+                        key=lambda p: int(p.stem.rsplit("seed", 1)[1])):
+        seed = int(model.stem.rsplit("seed", 1)[1])
+        world, modules, _ = load_models(model)
+        every = world.evaluation_placements("learner")
+        stride = max(1, -(-len(every) // placements))
+        chosen = every[::stride]
+        steps = proto.evaluation.steps or world.episode_steps
+        limit = 1 if proto.learner.action_hold == "fixed" else proto.learner.max_hold
+        rng = seeds.stream(proto.seed, None, seed, "evaluation")
+        names = [b.name for b in world.behaviors]
+        for m in modules:
+            pref = rng.random((m.n_states, len(world.actions)))
+            col = names.index(m.name)
+            own = _TablePolicy(q_table(m), pref)
+            obs = _TablePolicy(observed_q_table(m), pref)
+            wins_own = sum(greedy_rollout(world, m, col, own, p, steps, limit)[2] for p in chosen)
+            wins_obs = sum(greedy_rollout(world, m, col, obs, p, steps, limit)[2] for p in chosen)
+            rows.append({"condition": condition, "seed": seed, "behavior": m.name,
+                         **module_mechanisms(m),
+                         "observed_policy_success": wins_obs / len(chosen),
+                         "final_success": wins_own / len(chosen)})
+    return rows
