@@ -5,7 +5,6 @@ from __future__ import annotations
 import csv
 
 import numpy as np
-
 from click.testing import CliRunner
 
 from repro.cli import main
