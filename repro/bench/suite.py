@@ -40,20 +40,23 @@ def evaluation_benchmark(world: str, repeats: int = 3, placements: int | str = "
             "reused_s": round(r, 4), "fresh_over_reused": round(f / r, 1)}
 
 
-def workers_benchmark(jobs: int = 2, episodes: int = 45, seeds: int = 2) -> dict:
-    """Wall seconds of the soccer quick protocol (cut to ``episodes`` and ``seeds``) on one
-    worker and on ``jobs`` workers, and the speed-up; the pool's start-up is included."""
+def workers_benchmark(jobs: int = 2, episodes: int | None = None,
+                      seeds: int | None = None) -> dict:
+    """Wall seconds of the soccer quick protocol (as it is, or cut to ``episodes`` and
+    ``seeds``) on one worker and on ``jobs`` workers, and the speed-up; the pool's start-up
+    is included."""
     from repro.experiment.runner import run_protocol
 
-    proto = load_protocol(PROTOCOLS / "soccer-quick.yaml",
-                          [f"episodes={episodes}", f"seeds={seeds}"])
+    cut = [f"episodes={episodes}"] * (episodes is not None) + [f"seeds={seeds}"] * (
+        seeds is not None)
+    proto = load_protocol(PROTOCOLS / "soccer-quick.yaml", cut)
     times = {}
     with tempfile.TemporaryDirectory() as tmp:
         for n in (1, jobs):
             t0 = time.perf_counter()
             run_protocol(proto, Path(tmp) / f"jobs{n}", jobs=n, progress=False, plots=False)
             times[n] = time.perf_counter() - t0
-    return {"trials": len(proto.conditions) * seeds, "one_worker_s": round(times[1], 2),
+    return {"trials": len(proto.conditions) * proto.seeds, "one_worker_s": round(times[1], 2),
             f"{jobs}_workers_s": round(times[jobs], 2),
             "speedup": round(times[1] / times[jobs], 2)}
 
@@ -68,7 +71,7 @@ def run_all(quick: bool = False) -> dict:
             world, repeats=1 if quick else 3, placements=63 if quick and world == "soccer"
             else "all")
     out["planning"] = planning_benchmark(repeats=repeats)
-    out["workers"] = workers_benchmark(episodes=15 if quick else 45)
+    out["workers"] = workers_benchmark(episodes=15, seeds=2) if quick else workers_benchmark()
     return out
 
 
