@@ -123,7 +123,8 @@ def ablation_markdown(out: Path, variants: Mapping[str, Sequence[str]], rows: li
               "learning decisions taken by never-tried actions, share of own transitions that "
               "loop a module's state onto itself, and the share of observed demonstrations "
               "attributed to their own behavior (recall) / of attributions that were right "
-              "(precision); success at episode 0 (task difficulty for a random policy).", "",
+              "(precision). Last line: success at episode 0, where the untrained learner's "
+              "greedy policy is a fixed random choice per state.", "",
               "| variant | condition | untried share | self-loop share | attribution recall "
               "| attribution precision |", "|---|---|---:|---:|---:|---:|"]
     for name in variants:
