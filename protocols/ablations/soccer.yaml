@@ -17,3 +17,5 @@ variants:
   collapse_repeats: [observation.collapse_repeats=true]   # observed chain on the held-action scale
   show_shoot_pass: ["observation.show=[shoot, pass]"]     # the demonstrator shows only the hard ones
   short_episodes: [learner.episode_steps=50]     # harder for random exploration
+  gamma_0.95: [learner.gamma=0.95]              # a longer horizon
+  bins_7: [learner.bins=7]                       # coarser states: 7 bins per variable, not 11

@@ -11,3 +11,5 @@ variants:
   untried_zero: [learner.untried=zero]
   fixed_hold: [learner.action_hold=fixed]
   collapse_repeats: [observation.collapse_repeats=true]
+  gamma_0.95: [learner.gamma=0.95]
+  bins_15: [learner.bins=15]                     # coarser states: 15 bins per variable, not 30
