@@ -183,7 +183,10 @@ def plot_advantages(rows: Sequence[dict], axis: str = "episode", x_values=None, 
         pts = [(v, index[(v, b)]) for v in variants if (v, b) in index]
         if x_values:
             pts = sorted((p for p in pts if p[0] in x_values), key=lambda p: x_values[p[0]])
-            xs = np.array([x_values[v] for v, _ in pts], dtype=float)
+            span = max(x_values.values()) - min(x_values.values()) or 1.0
+            # a small sideways dodge per behavior, so overlapping intervals stay readable
+            dodge = (j - (len(behaviors) - 1) / 2) * 0.012 * span
+            xs = np.array([x_values[v] for v, _ in pts], dtype=float) + dodge
         else:
             xs = np.array([variants.index(v) for v, _ in pts]) - 0.4 + width * (j + 0.5)
         ys = np.array([r["advantage"] for _, r in pts])
