@@ -19,3 +19,6 @@ variants:
   short_episodes: [learner.episode_steps=50]     # harder for random exploration
   gamma_0.95: [learner.gamma=0.95]              # a longer horizon
   bins_7: [learner.bins=7]                       # coarser states: 7 bins per variable, not 11
+  # a harder task for random exploration: a 0.5 m goal mouth, not 1.4 m (random shooting
+  # success 0.15 instead of 0.28; the expert still scores from 85% of the placements)
+  narrow_goal: [world.params.goal_low=1.75, world.params.goal_high=2.25]
