@@ -4,7 +4,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: venv test lint demo reproduce ablations bench clean
+.PHONY: venv test lint demo reproduce ablations investigation bench clean
 
 # The venv is rebuilt when missing or when pyproject.toml changed since the last install.
 $(STAMP): pyproject.toml
@@ -40,7 +40,17 @@ ablations: $(STAMP)
 	$(BIN)/repro ablate protocols/ablations/soccer-eta.yaml
 	$(BIN)/repro ablate protocols/ablations/soccer-share.yaml
 	$(BIN)/repro ablate protocols/ablations/tabletop-share.yaml
+
+# The mechanism measurements of results/README.md, on the paper-scale results (after
+# `make reproduce`), and on the same learners stopped after 30 episodes.
+investigation: $(STAMP)
 	$(BIN)/repro difficulty results/soccer results/tabletop --out results/difficulty
+	$(BIN)/repro mechanisms results/soccer
+	$(BIN)/repro mechanisms results/tabletop --placements 81
+	$(BIN)/repro run protocols/soccer.yaml --episodes 30 --out results/early/soccer
+	$(BIN)/repro run protocols/tabletop.yaml --episodes 30 --out results/early/tabletop
+	$(BIN)/repro mechanisms results/early/soccer
+	$(BIN)/repro mechanisms results/early/tabletop --placements 81
 
 bench: $(STAMP)
 	$(BIN)/repro bench
