@@ -9,9 +9,11 @@ from repro.analysis.stats import (
     auc,
     bootstrap_ci,
     bootstrap_difference_ci,
+    independent_difference_ci,
     interpolate_curve,
     paired_difference_ci,
     rng_for,
+    seed_difference_ci,
     summarize,
 )
 
@@ -86,16 +88,38 @@ def test_interpolate_curve_by_hand():
         interpolate_curve([0, 10, 10, 20], [0.0, 0.2, 0.4, 0.6], [5, 10, 15]), [0.2, 0.4, 0.5])
 
 
-def test_paired_difference_ci():
-    assert paired_difference_ci([1.0, 1.0, 1.0], [0.25, 0.25], np.random.default_rng(0)) == (
+def test_independent_difference_ci():
+    assert independent_difference_ci([1.0, 1.0, 1.0], [0.25, 0.25], np.random.default_rng(0)) == (
         0.75, 0.75)
-    assert paired_difference_ci([0.9], [0.4], np.random.default_rng(0)) == (
+    assert independent_difference_ci([0.9], [0.4], np.random.default_rng(0)) == (
         pytest.approx(0.5), pytest.approx(0.5))
     rng = np.random.default_rng(3)
     a, b = rng.normal(1.0, 0.1, 30), rng.normal(0.0, 0.1, 30)
-    low, high = paired_difference_ci(a, b, np.random.default_rng(0))
+    low, high = independent_difference_ci(a, b, np.random.default_rng(0))
     assert low < a.mean() - b.mean() < high and low > 0.9 and high < 1.1
-    assert all(math.isnan(v) for v in paired_difference_ci([], [1.0], np.random.default_rng(0)))
+    assert all(math.isnan(v) for v in
+               independent_difference_ci([], [1.0], np.random.default_rng(0)))
+
+
+def test_paired_difference_ci_removes_what_the_pairs_share():
+    # Seeds differ a lot, but within each seed the treatment is exactly 0.5 higher: the
+    # paired interval is that 0.5 exactly, the independent one is wide.
+    b = np.array([0.1, 0.4, 0.7, 0.2, 0.9])
+    a = b + 0.5
+    assert paired_difference_ci(a, b, np.random.default_rng(0)) == (
+        pytest.approx(0.5), pytest.approx(0.5))
+    low, high = independent_difference_ci(a, b, np.random.default_rng(0))
+    assert high - low > 0.3
+    with pytest.raises(ValueError):
+        paired_difference_ci([1.0, 2.0], [1.0], np.random.default_rng(0))
+
+
+def test_seed_difference_ci_pairs_only_matching_seeds():
+    a = {0: 1.5, 1: 2.5, 2: 0.5}
+    assert seed_difference_ci(a, {0: 1.0, 1: 2.0, 2: 0.0}, np.random.default_rng(0)) == (
+        pytest.approx(0.5), pytest.approx(0.5))
+    low, high = seed_difference_ci(a, {5: 1.0, 6: 2.0, 7: 0.0}, np.random.default_rng(0))
+    assert high - low > 0.5  # different seeds: resampled independently
 
 
 def test_bootstrap_difference_ci_of_a_statistic():

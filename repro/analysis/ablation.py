@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from repro.analysis.claims import seed_aucs
-from repro.analysis.stats import bootstrap_difference_ci, rng_for
+from repro.analysis.stats import rng_for, seed_difference_ci
 from repro.analysis.tables import behaviors_of, read_metrics, world_name
 from repro.fileio import atomic_write_text, csv_text
 
@@ -21,15 +21,14 @@ TREATMENT, CONTROL = "observation", "self"
 def advantage(rows: Sequence[dict], behavior: str, axis: str, metric: str = "success_rate",
               treatment: str = TREATMENT, control: str = CONTROL) -> tuple[float, float, float]:
     """AUC of ``metric`` for ``behavior``, treatment minus control, on ``axis``: (mean
-    difference, 95% bootstrap low, high) over seeds (independent resampling per condition)."""
-    a = np.array(list(seed_aucs(rows, metric, behavior, treatment, axis, control).values()))
-    b = np.array(list(seed_aucs(rows, metric, behavior, control, axis, control).values()))
-    if a.size == 0 or b.size == 0:
+    difference, 95% bootstrap low, high) over seeds, paired by seed (``seed_difference_ci``)."""
+    a = seed_aucs(rows, metric, behavior, treatment, axis, control)
+    b = seed_aucs(rows, metric, behavior, control, axis, control)
+    if not a or not b:
         return math.nan, math.nan, math.nan
-    lo, hi = bootstrap_difference_ci(
-        a, b, lambda x: x.mean(axis=-1),
-        rng_for(f"ablation|{behavior}|{axis}|{metric}|{treatment}|{control}"))
-    return float(a.mean() - b.mean()), float(lo), float(hi)
+    lo, hi = seed_difference_ci(
+        a, b, rng_for(f"ablation|{behavior}|{axis}|{metric}|{treatment}|{control}"))
+    return float(np.mean(list(a.values())) - np.mean(list(b.values()))), float(lo), float(hi)
 
 
 def episode0_success(rows: Sequence[dict], behavior: str) -> float:

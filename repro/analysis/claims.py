@@ -30,8 +30,8 @@ from repro.analysis.stats import (
     auc,
     bootstrap_difference_ci,
     interpolate_curve,
-    paired_difference_ci,
     rng_for,
+    seed_difference_ci,
     summarize,
 )
 from repro.analysis.tables import METRIC_LABELS, behaviors_of
@@ -169,7 +169,7 @@ def _speed_rows(claim, rows, metric, behaviors, treatment, control) -> list[dict
             av, bv = np.array(list(a.values())), np.array(list(b.values()))
             value = av.mean() - bv.mean() if av.size and bv.size else math.nan
             key = f"{claim}|auc|{metric}|{behavior}|{axis}"
-            low, high = paired_difference_ci(av, bv, rng_for(key))
+            low, high = seed_difference_ci(a, b, rng_for(key))
             verdict = sign_verdict(low, high, +1)
             verdicts.append(verdict)
             detail = (f"AUC {treatment} {_fmt(av.mean() if av.size else math.nan)} (n={av.size}), "
@@ -177,11 +177,12 @@ def _speed_rows(claim, rows, metric, behaviors, treatment, control) -> list[dict
             out.append(_row(claim, behavior, axis, f"AUC of {label}, {treatment} − {control}",
                             value, low, high, verdict, detail))
         # every behavior: the per-seed mean AUC over behaviors, verdict from each behavior's
-        full = {c: np.array([np.mean([v[b] for b in behaviors]) for v in per_seed[c].values()
-                             if all(b in v for b in behaviors)]) for c in per_seed}
+        full = {c: {seed: float(np.mean([v[b] for b in behaviors]))
+                    for seed, v in per_seed[c].items() if all(b in v for b in behaviors)}
+                for c in per_seed}
         a, b = full[treatment], full[control]
-        value = a.mean() - b.mean() if a.size and b.size else math.nan
-        low, high = paired_difference_ci(a, b, rng_for(f"{claim}|auc|{metric}|all|{axis}"))
+        value = np.mean(list(a.values())) - np.mean(list(b.values())) if a and b else math.nan
+        low, high = seed_difference_ci(a, b, rng_for(f"{claim}|auc|{metric}|all|{axis}"))
         held = sum(v == HOLDS for v in verdicts)
         out.append(_row(claim, "all", axis,
                         f"AUC of {label} averaged over behaviors, {treatment} − {control}",
@@ -335,7 +336,7 @@ def _contrast_rows(claim, rows, metric, red, blue, treatment, control) -> list[d
             adv = av.mean() - bv.mean() if av.size and bv.size else math.nan
             advantages[behavior] = adv
             key = f"{claim}|auc|{metric}|{behavior}|{axis}"
-            low, high = paired_difference_ci(av, bv, rng_for(key))
+            low, high = seed_difference_ci(a, b, rng_for(key))
             out.append(_row(claim, behavior, axis,
                             f"AUC advantage of {label} ({treatment} − {control})",
                             adv, low, high, sign_verdict(low, high, +1),
@@ -345,12 +346,12 @@ def _contrast_rows(claim, rows, metric, red, blue, treatment, control) -> list[d
                             math.nan, math.nan, math.nan, UNSURE,
                             "needs at least one red-box and one blue-box behavior"))
             continue
-        contrast = {c: np.array([np.mean([v[b] for b in red]) - np.mean([v[b] for b in blue])
-                                 for v in per_seed[c].values()
-                                 if all(b in v for b in [*red, *blue])]) for c in per_seed}
+        contrast = {c: {seed: float(np.mean([v[b] for b in red]) - np.mean([v[b] for b in blue]))
+                        for seed, v in per_seed[c].items()
+                        if all(b in v for b in [*red, *blue])} for c in per_seed}
         a, b = contrast[treatment], contrast[control]
-        value = a.mean() - b.mean() if a.size and b.size else math.nan
-        low, high = paired_difference_ci(a, b, rng_for(f"{claim}|contrast|{metric}|{axis}"))
+        value = np.mean(list(a.values())) - np.mean(list(b.values())) if a and b else math.nan
+        low, high = seed_difference_ci(a, b, rng_for(f"{claim}|contrast|{metric}|{axis}"))
         red_adv = float(np.mean([advantages[x] for x in red]))
         blue_adv = float(np.mean([advantages[x] for x in blue]))
         out.append(_row(claim, "red − blue", axis,

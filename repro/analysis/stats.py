@@ -132,14 +132,14 @@ def bootstrap_difference_ci(
     return (float(low), float(high))
 
 
-def paired_difference_ci(
+def independent_difference_ci(
     a, b, rng: np.random.Generator, n_boot: int = 2000, level: float = 0.95
 ) -> tuple[float, float]:
     """Percentile bootstrap interval of ``mean(a) - mean(b)``, a and b independent samples.
 
-    a: shape (n,), b: shape (m,), e.g. one AUC per seed of each condition. Seeds of two
-    conditions are not paired (the name is kept for the API): each sample is resampled on its
-    own, vectorised. n == m == 1 gives the point difference; an empty sample gives ``(nan, nan)``.
+    a: shape (n,), b: shape (m,), e.g. one AUC per seed of each condition: each sample is
+    resampled on its own, vectorised. n == m == 1 gives the point difference; an empty sample
+    gives ``(nan, nan)``.
     """
     a, b = _as_1d(a), _as_1d(b)
     n, m = a.size, b.size
@@ -152,3 +152,35 @@ def paired_difference_ci(
     mb = b[rng.integers(0, m, size=(n_boot, m))].mean(axis=1)
     low, high = np.quantile(ma - mb, [(1.0 - level) / 2.0, (1.0 + level) / 2.0])
     return (float(low), float(high))
+
+
+def paired_difference_ci(
+    a, b, rng: np.random.Generator, n_boot: int = 2000, level: float = 0.95
+) -> tuple[float, float]:
+    """Percentile bootstrap interval of ``mean(a - b)`` for paired samples: a and b of shape
+    (n,), pair i is ``(a[i], b[i])`` (e.g. the two conditions of seed i, which share seed i's
+    evaluation set); pairs are resampled together. n == 1 gives the point difference; n == 0
+    ``(nan, nan)``."""
+    a, b = _as_1d(a), _as_1d(b)
+    if a.size != b.size:
+        raise ValueError("paired samples need the same length")
+    if a.size == 0:
+        return (float("nan"), float("nan"))
+    d = a - b
+    if d.size == 1:
+        return (float(d[0]), float(d[0]))
+    means = d[rng.integers(0, d.size, size=(n_boot, d.size))].mean(axis=1)
+    low, high = np.quantile(means, [(1.0 - level) / 2.0, (1.0 + level) / 2.0])
+    return (float(low), float(high))
+
+
+def seed_difference_ci(a: dict, b: dict, rng: np.random.Generator, n_boot: int = 2000,
+                       level: float = 0.95) -> tuple[float, float]:
+    """Interval of mean(a) - mean(b) for per-seed values ``{seed: value}`` of two conditions:
+    paired by seed when both hold the same seeds (the conditions of a seed share its
+    evaluation placements, tie-breaks and recognition demonstrations), else independent."""
+    if a and set(a) == set(b):
+        keys = sorted(a)
+        return paired_difference_ci([a[k] for k in keys], [b[k] for k in keys], rng, n_boot,
+                                    level)
+    return independent_difference_ci(list(a.values()), list(b.values()), rng, n_boot, level)
