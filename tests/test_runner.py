@@ -185,3 +185,14 @@ def test_observation_traces_move_as_the_rule_says(run_dir):
                 assert dg == -0.1 or g[t - 1] <= 0.0
             else:
                 assert dg == 0
+
+
+def test_manifest_keeps_the_record_of_every_run(run_dir, protocol_file, tmp_path):
+    out = tmp_path / "again"
+    shutil.copytree(run_dir, out)
+    first = json.loads((out / "manifest.json").read_text())
+    assert len(first["runs"]) == 1 and first["runs"][0]["trials_run"] == 4
+    assert invoke("run", protocol_file, "--out", out, "--quiet", "--no-plots").exit_code == 0
+    second = json.loads((out / "manifest.json").read_text())
+    assert [r["trials_run"] for r in second["runs"]] == [4, 0]  # the resume ran nothing
+    assert second["runs"][0] == first["runs"][0]

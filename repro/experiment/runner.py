@@ -156,6 +156,18 @@ def _git_state() -> dict:
         return {"commit": None, "dirty": None}
 
 
+def _previous_runs(path: Path, identity: str) -> list[dict]:
+    """The ``runs`` of an existing manifest of the same protocol (none if absent or other)."""
+    try:
+        old = json.loads(path.read_text())
+    except (OSError, ValueError):
+        return []
+    if not isinstance(old, dict) or old.get("identity") != identity:
+        return []
+    runs = old.get("runs")
+    return runs if isinstance(runs, list) else []
+
+
 def _versions() -> dict:
     import importlib.metadata as md
 
@@ -215,22 +227,28 @@ def run_protocol(
         finally:
             bar.close()
         aggregate(results, protocol, keys, plots=plots)
-        storage.write_json(out / "manifest.json", {
-            "protocol": protocol.name,
-            "identity": identity,
+        this_run = {
             "command": list(command) if command is not None else sys.argv,
-            "seeds": protocol.seeds,
-            "conditions": list(protocol.conditions),
-            "trials_run_now": len(todo),
-            "trials_total": len(keys),
-            "jobs": jobs,
-            "executor": executor,
             "started": _dt.datetime.fromtimestamp(started, _dt.timezone.utc).isoformat(),
             "seconds": round(time.time() - started, 3),
+            "trials_run": len(todo),
+            "jobs": jobs,
+            "executor": executor,
             "host": {"name": platform.node(), "machine": platform.machine(),
                      "cpus": os.cpu_count()},
             "versions": _versions(),
             "git": _git_state(),
+        }
+        storage.write_json(out / "manifest.json", {
+            "protocol": protocol.name,
+            "identity": identity,
+            "seeds": protocol.seeds,
+            "conditions": list(protocol.conditions),
+            "trials_total": len(keys),
+            **this_run,
+            # Every invocation that wrote here, oldest first: a resumed run keeps the record of
+            # the runs that computed the trials it kept.
+            "runs": [*_previous_runs(out / "manifest.json", identity), this_run],
         })
     finally:
         results.close()
