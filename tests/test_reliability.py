@@ -170,3 +170,36 @@ def test_unwritable_output_directory_is_one_clear_line(protocol, tmp_path):
     assert code == 2
     assert str(target) in err and "cannot create results directory" in err
     assert "Traceback" not in err and len(err.strip().splitlines()) == 1
+
+
+def test_a_full_disk_is_one_clear_line_and_leaves_no_temporary(tmp_path, monkeypatch):
+    import errno
+
+    from click.testing import CliRunner
+
+    from repro import fileio
+    from repro.cli import main
+
+    class FullDisk:
+        def __init__(self, fd, mode):
+            self.fd = fd
+
+        def __enter__(self):
+            return self
+
+        def __exit__(self, *exc):
+            os.close(self.fd)
+
+        def write(self, data):
+            raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+
+    monkeypatch.setattr(fileio.os, "fdopen", FullDisk)
+    path = tmp_path / "p.yaml"
+    path.write_text(TINY)
+    out = tmp_path / "run"
+    result = CliRunner().invoke(main, ["run", str(path), "--out", str(out), "--jobs", "1",
+                                       "--quiet"])
+    assert result.exit_code == 2, result.output
+    line = result.output.strip()
+    assert "\n" not in line and "No space left on device" in line and str(out) in line
+    assert temporaries(out) == [] and not (out / "metrics.csv").exists()

@@ -73,6 +73,13 @@ class ResultsDir:
             raise ReproError(f"cannot create results directory ({exc.strerror})",
                              str(self.path)) from None
         self._lock()
+        try:
+            self._claim(protocol, force)
+        except BaseException:
+            self.close()
+            raise
+
+    def _claim(self, protocol: Protocol, force: bool) -> None:
         for d in (self.path, self.trials, self.models, self.figures):
             storage.remove_stale_temporaries(d)
         existing = self.path / "identity.json"
@@ -82,7 +89,6 @@ class ResultsDir:
             except (OSError, ValueError, KeyError, TypeError):
                 old = None
             if old != protocol.identity() and not force:
-                self.close()
                 raise ReproError(
                     "holds the results of a different protocol; choose another --out or "
                     "pass --force to replace them", str(self.path))
