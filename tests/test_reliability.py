@@ -11,19 +11,9 @@ import time
 from pathlib import Path
 
 import pytest
+from tinyprotocols import tiny_soccer
 
-TINY = """\
-name: tiny
-world: {name: soccer}
-behaviors: [approach_goal, shoot]
-conditions:
-  self: [{learn: 3}]
-  observation: [{observe: 1}, {learn: 2}]
-evaluation: {placements: 8, demonstrations: 1, steps: 40}
-learner: {episode_steps: 40}
-episodes: 12
-seeds: 3
-"""
+TINY = tiny_soccer(episodes=12, seeds=3)
 OUTPUTS = ("metrics.csv", "summary.csv", "traces.csv", "summary.md")
 
 

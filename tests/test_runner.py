@@ -10,21 +10,11 @@ import shutil
 import numpy as np
 import pytest
 from click.testing import CliRunner
+from tinyprotocols import tiny_soccer
 
 from repro.cli import main
 
-TINY = """\
-name: tiny
-world: {name: soccer}
-behaviors: [approach_goal, shoot]
-conditions:
-  self: [{learn: 3}]
-  observation: [{observe: 1}, {learn: 2}]
-evaluation: {placements: 8, demonstrations: 1, steps: 40}
-learner: {episode_steps: 40}
-episodes: 6
-seeds: 2
-"""
+TINY = tiny_soccer(episodes=6, seeds=2)
 
 METRIC_COLUMNS = ["condition", "seed", "episode", "own_episodes", "behavior", "success_rate",
                   "recognition_performance", "recognition_period_rate"]
