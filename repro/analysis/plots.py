@@ -139,7 +139,10 @@ def plot_metric(rows: Sequence[dict], metric: str, x: str = "episode", ax=None,
             panel.plot(xs, mean, color=colors[condition], lw=1.5, marker="o", ms=2.5,
                        ls=CONDITION_STYLES[k % len(CONDITION_STYLES)],
                        label=f"{condition} (n={n})")
-            panel.fill_between(xs, mean - std, mean + std, color=colors[condition],
+            low, high = mean - std, mean + std
+            if metric != "recognition_performance":  # rates: the band stays inside [0, 1]
+                low, high = np.clip(low, 0.0, 1.0), np.clip(high, 0.0, 1.0)
+            panel.fill_between(xs, low, high, color=colors[condition],
                                alpha=0.2, lw=0)
         panel.set_title(behavior)
         panel.set_xlabel(X_LABELS[x])
