@@ -201,6 +201,7 @@ def run_protocol(
     from tqdm import tqdm
 
     started = time.time()
+    git = _git_state()  # the code that runs is the code at the start
     results = ResultsDir(out)
     results.open(protocol, force)
     identity = protocol.identity()
@@ -243,7 +244,7 @@ def run_protocol(
             "host": {"name": platform.node(), "machine": platform.machine(),
                      "cpus": os.cpu_count()},
             "versions": _versions(),
-            "git": _git_state(),
+            "git": git,
         }
         storage.write_json(out / "manifest.json", {
             "protocol": protocol.name,
