@@ -19,10 +19,9 @@ from pathlib import Path
 
 import numpy as np
 
-from repro.experiment import seeds
 from repro.experiment.protocol import load_protocol
 from repro.experiment.recognize import load_models
-from repro.experiment.trial import GreedyPolicy, greedy_rollout
+from repro.experiment.trial import GreedyPolicy, _Trial, greedy_rollout
 from repro.learning import BehaviorModule
 
 TIE = 1e-12
@@ -117,20 +116,20 @@ def mechanisms(results_dir: str | os.PathLike, condition: str = "observation",
                         key=lambda p: int(p.stem.rsplit("seed", 1)[1])):
         seed = int(model.stem.rsplit("seed", 1)[1])
         world, modules, _ = load_models(model)
-        every = world.evaluation_placements("learner")
-        stride = max(1, -(-len(every) // placements))
-        chosen = every[::stride]
-        steps = proto.evaluation.steps or world.episode_steps
-        limit = 1 if proto.learner.action_hold == "fixed" else proto.learner.max_hold
-        rng = seeds.stream(proto.seed, None, seed, "evaluation")
-        names = [b.name for b in world.behaviors]
-        for m in modules:
-            pref = rng.random((m.n_states, len(world.actions)))
-            col = names.index(m.name)
+        # The trial's own evaluation set-up (placements, tie-break preferences, rollout
+        # length, hold), so these rollouts are the ones its evaluation would run.
+        trial = _Trial(proto, condition, seed)
+        for j, m in enumerate(modules):
+            pref, col = trial.preference[j], trial.goal_col[j]
             own = _TablePolicy(q_table(m), pref)
             obs = _TablePolicy(observed_q_table(m), pref)
-            wins_own = sum(greedy_rollout(world, m, col, own, p, steps, limit)[2] for p in chosen)
-            wins_obs = sum(greedy_rollout(world, m, col, obs, p, steps, limit)[2] for p in chosen)
+            wins_own = wins_obs = 0
+            for p in trial.placements:
+                wins_own += greedy_rollout(world, m, col, own, p, trial.eval_steps,
+                                           trial.hold_limit)[2]
+                wins_obs += greedy_rollout(world, m, col, obs, p, trial.eval_steps,
+                                           trial.hold_limit)[2]
+            chosen = trial.placements
             rows.append({"condition": condition, "seed": seed, "behavior": m.name,
                          **module_mechanisms(m),
                          "observed_policy_success": wins_obs / len(chosen),
