@@ -13,7 +13,7 @@ import importlib.util
 import json
 import time
 
-from repro.bench.worlds import expert_success, world_benchmark
+from repro.bench.worlds import expert_record, world_benchmark
 from repro.worlds import WORLD_NAMES, world_class
 
 
@@ -46,7 +46,11 @@ def main() -> None:
             continue
         if args.expert:
             t0 = time.perf_counter()
-            row["expert_success"] = {a: expert_success(name, actor=a) for a in ("other", "learner")}
+            records = {a: expert_record(name, actor=a) for a in ("other", "learner")}
+            row["expert_success"] = {a: {b: v[0] for b, v in r.items()}
+                                     for a, r in records.items()}
+            row["expert_periods"] = {a: {b: v[1] for b, v in r.items()}
+                                     for a, r in records.items()}
             row["expert_seconds"] = time.perf_counter() - t0
         report[name] = row
     if args.json:
@@ -63,6 +67,9 @@ def main() -> None:
         for actor, rates in row.get("expert_success", {}).items():
             cells = ", ".join(f"{b} {r:.3f}" for b, r in rates.items())
             print(f"  expert success, actor={actor}: {cells}")
+            periods = row["expert_periods"][actor]
+            cells = ", ".join(f"{b} {p:.1f}" for b, p in periods.items())
+            print(f"  expert's mean control periods to success, actor={actor}: {cells}")
 
 
 if __name__ == "__main__":

@@ -150,6 +150,21 @@ def expert_success(
     with execution noise ``noise``, reaches each behavior's goal within the world's
     ``episode_steps``; ``actor`` acting. Demonstration ``i`` of behavior ``b`` draws its noise
     from ``default_rng([seed, b, i])``, so any single failure can be replayed."""
+    return {b: rate for b, (rate, _) in
+            expert_record(world_name, actor, behaviors, seed, noise, every, params).items()}
+
+
+def expert_record(
+    world_name: str,
+    actor: str = "other",
+    behaviors: Sequence[str] | None = None,
+    seed: int = 0,
+    noise: float = 0.1,
+    every: int = 1,
+    params: dict | None = None,
+) -> dict[str, tuple[float, float]]:
+    """As ``expert_success``, with the mean number of control periods the successful
+    demonstrations took: behavior -> (success rate, mean periods to success)."""
     world = make_world(world_name, params)
     names = [b.name for b in world.behaviors]
     chosen = names if behaviors is None else list(behaviors)
@@ -157,10 +172,12 @@ def expert_success(
     out = {}
     for name in chosen:
         b = names.index(name)
-        wins = [
+        demos = [
             demonstrate(world, b, placements[i], np.random.default_rng([seed, b, i]),
-                        noise=noise, actor=actor).success
+                        noise=noise, actor=actor, tail=0)
             for i in range(0, len(placements), every)
         ]
-        out[name] = float(np.mean(wins))
+        periods = [len(d.frames) - 1 for d in demos if d.success]
+        out[name] = (float(np.mean([d.success for d in demos])),
+                     float(np.mean(periods)) if periods else float("nan"))
     return out
