@@ -84,3 +84,36 @@ def test_mechanisms_of_saved_learners(tmp_path):
     sel = (src == s) & (act == a)
     expect = np.sum(cnt[sel] * (m.reward_model[dst[sel]] + m.gamma * m.observed_value[dst[sel]]))
     assert np.isclose(observed_q_table(m)[s, a], expect / cnt[sel].sum())
+
+
+def test_random_exploration_success_at_the_extremes():
+    from repro.experiment.difficulty import random_exploration_success
+    from repro.experiment.protocol import protocol_from_data
+
+    def rate(goal_radius):
+        proto = protocol_from_data({
+            "name": "d", "world": {"name": "soccer", "params": {"goal_radius": goal_radius}},
+            "behaviors": ["approach_goal"], "evaluation": {"placements": 6},
+            "learner": {"episode_steps": 10}})
+        return random_exploration_success(proto)["approach_goal"]
+
+    assert rate(10.0) == 1.0  # every robot starts within 10 m of the goal point
+    assert rate(1e-4) == 0.0  # nobody lands on the goal point itself in 10 periods
+
+
+def test_difficulty_command_writes_figure_and_table(tmp_path):
+    (tmp_path / "tiny.yaml").write_text(BASE)
+    out = tmp_path / "run"
+    runner = CliRunner()
+    assert runner.invoke(main, ["run", str(tmp_path / "tiny.yaml"), "--out", str(out),
+                                "--jobs", "1", "--quiet", "--no-plots"]).exit_code == 0
+    result = runner.invoke(main, ["difficulty", str(out), "--out", str(tmp_path / "d")],
+                           catch_exceptions=False)
+    assert result.exit_code == 0, result.output
+    assert (tmp_path / "d.png").read_bytes()[:4] == b"\x89PNG"
+    with open(tmp_path / "d.csv") as fh:
+        rows = list(csv.DictReader(fh))
+    assert [r["behavior"] for r in rows] == ["blue_to_cyan", "red_to_cyan"]
+    assert all(0 <= float(r["random_success"]) <= 1 for r in rows)
+    bad = runner.invoke(main, ["difficulty", str(tmp_path)])
+    assert bad.exit_code == 2 and "not a results directory" in bad.output
