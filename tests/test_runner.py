@@ -186,3 +186,13 @@ def test_manifest_keeps_the_record_of_every_run(run_dir, protocol_file, tmp_path
     second = json.loads((out / "manifest.json").read_text())
     assert [r["trials_run"] for r in second["runs"]] == [4, 0]  # the resume ran nothing
     assert second["runs"][0] == first["runs"][0]
+
+
+def test_a_lone_trial_on_two_workers_gives_the_same_bytes(protocol_file, tmp_path):
+    one, two = tmp_path / "one", tmp_path / "two"
+    for out, jobs in ((one, 1), (two, 2)):
+        result = invoke("run", protocol_file, "--out", out, "--seeds", 1, "--jobs", jobs,
+                        "--quiet", "--no-plots", "--set", "conditions={self: [{learn: 3}]}")
+        assert result.exit_code == 0, result.output
+    for name in ("metrics.csv", "traces.csv", "diagnostics.json", "models/self-seed0.npz"):
+        assert filecmp.cmp(one / name, two / name, shallow=False), name

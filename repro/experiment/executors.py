@@ -78,11 +78,30 @@ def run_inline(protocol: Protocol, keys: Sequence, on_result: OnResult,
         on_result(key, run_trial(protocol, key.condition, key.seed, progress=on_progress))
 
 
+def _run_alone(protocol: Protocol, key, jobs: int, ctx, on_result: OnResult,
+               on_progress: OnProgress) -> None:
+    """One trial and several cores: the trial runs here and spreads each evaluation point's
+    rollouts over ``jobs`` worker processes (the same chunks a Dask cluster gets)."""
+    pool = ProcessPoolExecutor(max_workers=jobs, mp_context=ctx)
+    try:
+        def rollout_map(fn, chunks):
+            return list(pool.map(fn, chunks))
+
+        result = run_trial(protocol, key.condition, key.seed, progress=on_progress,
+                           rollout_map=rollout_map, rollout_chunks=jobs)
+    except BrokenProcessPool:
+        raise ReproError(f"a worker process died running trial {key.stem} (killed or out of "
+                         "memory); rerun the same command to resume") from None
+    finally:
+        pool.shutdown(cancel_futures=True)
+    on_result(key, result)
+
+
 def run_local(protocol: Protocol, keys: Sequence, jobs: int, on_result: OnResult,
               on_progress: OnProgress) -> None:
-    """Run ``keys`` on ``jobs`` local processes (inline when 1). A trial whose worker dies is
-    resubmitted up to ``WORKER_RETRIES`` times; then ``ReproError`` (finished trials are
-    already saved by ``on_result``)."""
+    """Run ``keys`` on ``jobs`` local processes (inline when 1; a lone trial spreads its
+    evaluation over them). A trial whose worker dies is resubmitted up to ``WORKER_RETRIES``
+    times; then ``ReproError`` (finished trials are already saved by ``on_result``)."""
     if jobs <= 1:
         run_inline(protocol, keys, on_result, on_progress)
         return
@@ -90,6 +109,9 @@ def run_local(protocol: Protocol, keys: Sequence, jobs: int, on_result: OnResult
 
     _single_thread_env()
     ctx = mp.get_context("spawn")  # no inherited threads or locks from the driver
+    if len(keys) == 1:
+        _run_alone(protocol, keys[0], jobs, ctx, on_result, on_progress)
+        return
     pending = list(keys)
     failures: dict = {}
     while pending:
