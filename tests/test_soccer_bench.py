@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from repro.bench.worlds import expert_success, world_benchmark
+from repro.bench.worlds import expert_record, world_benchmark
 
 
 def test_world_benchmark_reports_its_keys():
@@ -14,6 +14,9 @@ def test_world_benchmark_reports_its_keys():
 
 
 def test_expert_success_on_a_thin_sample():
-    rates = expert_success("soccer", behaviors=["approach_goal", "pass"], every=50)
+    record = expert_record("soccer", behaviors=["approach_goal", "pass"], every=50)
+    rates = {b: rate for b, (rate, _) in record.items()}
     assert set(rates) == {"approach_goal", "pass"}
     assert all(0.9 <= r <= 1.0 for r in rates.values())
+    # a pass (reach the ball, then push it 2-4 m) takes longer than walking to the goal
+    assert 1 <= record["approach_goal"][1] < record["pass"][1] <= 100

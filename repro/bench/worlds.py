@@ -2,7 +2,7 @@
 
 ``world_benchmark`` times one macro-step (controller, physics substeps, goal checks at every
 substep) against the bare ``pymunk`` substeps of the same space, side by side in one process,
-and counts full-length rollouts per second on one core. ``expert_success`` runs the expert with
+and counts full-length rollouts per second on one core. ``expert_record`` runs the expert with
 execution noise from every evaluation placement. Both work for any registered world: the
 episode's ``pymunk.Space`` is found among its attributes, and its substeps are counted by
 watching ``space.step`` during one macro-step (or read from ``episode.dt`` and
@@ -137,23 +137,6 @@ def world_benchmark(
     }
 
 
-def expert_success(
-    world_name: str,
-    actor: str = "other",
-    behaviors: Sequence[str] | None = None,
-    seed: int = 0,
-    noise: float = 0.1,
-    every: int = 1,
-    params: dict | None = None,
-) -> dict[str, float]:
-    """Fraction of evaluation placements (every ``every``-th) from which the scripted expert,
-    with execution noise ``noise``, reaches each behavior's goal within the world's
-    ``episode_steps``; ``actor`` acting. Demonstration ``i`` of behavior ``b`` draws its noise
-    from ``default_rng([seed, b, i])``, so any single failure can be replayed."""
-    return {b: rate for b, (rate, _) in
-            expert_record(world_name, actor, behaviors, seed, noise, every, params).items()}
-
-
 def expert_record(
     world_name: str,
     actor: str = "other",
@@ -163,8 +146,11 @@ def expert_record(
     every: int = 1,
     params: dict | None = None,
 ) -> dict[str, tuple[float, float]]:
-    """As ``expert_success``, with the mean number of control periods the successful
-    demonstrations took: behavior -> (success rate, mean periods to success)."""
+    """The scripted expert, with execution noise ``noise``, from every ``every``-th
+    evaluation placement of ``actor``'s seat, within the world's ``episode_steps``: behavior ->
+    (fraction of placements where it reached the goal, mean control periods the successful
+    demonstrations took). Demonstration ``i`` of behavior ``b`` draws its noise from
+    ``default_rng([seed, b, i])``, so any single failure can be replayed."""
     world = make_world(world_name, params)
     names = [b.name for b in world.behaviors]
     chosen = names if behaviors is None else list(behaviors)
