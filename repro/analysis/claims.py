@@ -153,6 +153,19 @@ def _row(claim, behavior, axis, quantity, value, low, high, verdict, detail) -> 
             "ci_high": float(high), "verdict": verdict, "detail": detail}
 
 
+def _auc_difference(rows, claim, metric, behavior, axis, treatment, control, per_seed):
+    """Per-seed AUCs of both conditions (also filed into ``per_seed[condition][seed]``), the
+    mean difference and its interval paired by seed: (a, b, value, low, high)."""
+    a = seed_aucs(rows, metric, behavior, treatment, axis, control)
+    b = seed_aucs(rows, metric, behavior, control, axis, control)
+    for cond, aucs in ((treatment, a), (control, b)):
+        for seed, v in aucs.items():
+            per_seed[cond].setdefault(seed, {})[behavior] = v
+    value = float(np.mean(list(a.values())) - np.mean(list(b.values()))) if a and b else math.nan
+    low, high = seed_difference_ci(a, b, rng_for(f"{claim}|auc|{metric}|{behavior}|{axis}"))
+    return a, b, value, low, high
+
+
 def _speed_rows(claim, rows, metric, behaviors, treatment, control) -> list[dict]:
     """Per behavior and axis: AUC difference treatment - control; then an every-behavior row;
     then the early spread difference per behavior and axis."""
@@ -161,15 +174,9 @@ def _speed_rows(claim, rows, metric, behaviors, treatment, control) -> list[dict
     for axis in AXES:
         verdicts, per_seed = [], {treatment: {}, control: {}}
         for behavior in behaviors:
-            a = seed_aucs(rows, metric, behavior, treatment, axis, control)
-            b = seed_aucs(rows, metric, behavior, control, axis, control)
-            for cond, aucs in ((treatment, a), (control, b)):
-                for seed, value in aucs.items():
-                    per_seed[cond].setdefault(seed, {})[behavior] = value
+            a, b, value, low, high = _auc_difference(rows, claim, metric, behavior, axis,
+                                                     treatment, control, per_seed)
             av, bv = np.array(list(a.values())), np.array(list(b.values()))
-            value = av.mean() - bv.mean() if av.size and bv.size else math.nan
-            key = f"{claim}|auc|{metric}|{behavior}|{axis}"
-            low, high = seed_difference_ci(a, b, rng_for(key))
             verdict = sign_verdict(low, high, +1)
             verdicts.append(verdict)
             detail = (f"AUC {treatment} {_fmt(av.mean() if av.size else math.nan)} (n={av.size}), "
@@ -327,16 +334,9 @@ def _contrast_rows(claim, rows, metric, red, blue, treatment, control) -> list[d
         per_seed: dict[str, dict[int, dict[str, float]]] = {treatment: {}, control: {}}
         advantages = {}
         for behavior in [*red, *blue]:
-            a = seed_aucs(rows, metric, behavior, treatment, axis, control)
-            b = seed_aucs(rows, metric, behavior, control, axis, control)
-            for cond, aucs in ((treatment, a), (control, b)):
-                for seed, value in aucs.items():
-                    per_seed[cond].setdefault(seed, {})[behavior] = value
-            av, bv = np.array(list(a.values())), np.array(list(b.values()))
-            adv = av.mean() - bv.mean() if av.size and bv.size else math.nan
+            _, _, adv, low, high = _auc_difference(rows, claim, metric, behavior, axis,
+                                                   treatment, control, per_seed)
             advantages[behavior] = adv
-            key = f"{claim}|auc|{metric}|{behavior}|{axis}"
-            low, high = seed_difference_ci(a, b, rng_for(key))
             out.append(_row(claim, behavior, axis,
                             f"AUC advantage of {label} ({treatment} − {control})",
                             adv, low, high, sign_verdict(low, high, +1),
