@@ -7,6 +7,7 @@ tags that would build Python objects, deep nesting, huge files, text that is not
 
 from __future__ import annotations
 
+import copy
 import hashlib
 import json
 import os
@@ -229,10 +230,6 @@ class _Loader(yaml.SafeLoader):
     """SafeLoader that refuses aliases and duplicate keys and records each key's line."""
 
 
-def _no_alias(self, *args, **kwargs):  # pragma: no cover - replaced below
-    raise NotImplementedError
-
-
 def _compose_node(self, parent, index):
     if self.check_event(yaml.AliasEvent):
         event = self.peek_event()
@@ -389,13 +386,15 @@ def parse_override(text: str) -> tuple[tuple[str, ...], Any]:
         raise ReproError(f"bad key path {key!r}", where)
     if len(raw) > 10000:
         raise ReproError("value too long", where)
-    data, _ = _parse_yaml(raw if raw.strip() else "null", where) if raw.strip() else (None, {})
+    if not raw.strip():
+        return path, None  # `key=` sets the key to null (its default, where it has one)
+    data, _ = _parse_yaml(raw, where)
     return path, data
 
 
 def apply_overrides(data: dict, overrides: Sequence[str]) -> tuple[dict, dict]:
     """Apply ``--set`` overrides to raw protocol data; returns (data, origin of each key)."""
-    data = json.loads(json.dumps(data, default=str)) if data else {}
+    data = copy.deepcopy(data) if data else {}
     origin = {}
     for text in overrides:
         path, value = parse_override(text)
