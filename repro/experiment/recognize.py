@@ -5,7 +5,6 @@ from __future__ import annotations
 import json
 import os
 import zipfile
-from pathlib import Path
 
 import numpy as np
 
@@ -79,5 +78,3 @@ def recognize(models_path: str | os.PathLike, demos_path: str | os.PathLike) -> 
         })
     return out
 
-
-__all__ = ["load_models", "model_arrays", "recognize", "Path"]
