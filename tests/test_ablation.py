@@ -120,3 +120,33 @@ def test_difficulty_command_writes_figure_and_table(tmp_path):
     assert all(0 <= float(r["random_success"]) <= 1 for r in rows)
     bad = runner.invoke(main, ["difficulty", str(tmp_path)])
     assert bad.exit_code == 2 and "not a results directory" in bad.output
+
+
+def test_a_variant_equal_to_a_full_study_reuses_its_trials(tmp_path):
+    import json
+
+    results = tmp_path / "results"
+    (tmp_path / "tiny.yaml").write_text(BASE)
+    (tmp_path / "abl.yaml").write_text(ABLATION.replace("seeds=2", "seeds=1"))
+    runner = CliRunner()
+    assert runner.invoke(main, ["run", str(tmp_path / "tiny.yaml"), "--out",
+                                str(results / "tiny"), "--jobs", "1", "--quiet",
+                                "--no-plots"]).exit_code == 0
+    out = results / "ablations" / "abl"  # as `repro ablate` lays it out by default
+    result = runner.invoke(main, ["ablate", str(tmp_path / "abl.yaml"), "--out", str(out),
+                                  "--jobs", "1", "--quiet"], catch_exceptions=False)
+    assert result.exit_code == 0, result.output
+    # `default` is the full study's protocol: its one seed is copied, not run; seed 1 is not
+    # copied because this study does not run it. `zero` differs and is computed.
+    assert sorted(p.name for p in (out / "default" / "trials").iterdir()) == [
+        "observation-seed0.json", "self-seed0.json"]
+    for name in ("observation-seed0.json", "self-seed0.json"):
+        assert ((out / "default" / "trials" / name).read_bytes()
+                == (results / "tiny" / "trials" / name).read_bytes())
+    assert json.loads((out / "default" / "manifest.json").read_text())["trials_run"] == 0
+    assert json.loads((out / "zero" / "manifest.json").read_text())["trials_run"] == 2
+    # and the copied seed's rows are the full study's seed-0 rows
+    with open(results / "tiny" / "metrics.csv") as fh:
+        full = [r for r in csv.DictReader(fh) if r["seed"] == "0"]
+    with open(out / "default" / "metrics.csv") as fh:
+        assert list(csv.DictReader(fh)) == full

@@ -74,22 +74,36 @@ def load_ablation(path: str | os.PathLike) -> tuple[AblationSpec, dict[str, Prot
 
 
 def _reuse_identical(protocol: Protocol, target: Path, root: Path) -> None:
-    """Seed ``target`` with the finished trials of another ablation's variant that resolves
-    to the same protocol (e.g. the baseline shared by several ablation files): a trial is a
-    pure function of its protocol, so its file is the same whoever ran it."""
+    """Seed ``target`` with the finished trials of another study that resolves to the same
+    protocol: a variant of another ablation under ``root`` (e.g. the baseline shared by several
+    ablation files), or a full study beside ``root`` (e.g. ``results/soccer`` for the
+    ``model_based`` arm of ``results/model-free/soccer``). A trial is a pure function of its
+    protocol and seed, so its file is the same whoever ran it; only the seeds this protocol
+    runs are copied, and the runner still checks each file's identity before it skips a trial."""
     if (target / "trials").is_dir() and any((target / "trials").iterdir()):
         return
+    from repro.experiment.runner import trial_keys
+
     ident = protocol.identity()
-    for other in sorted(root.glob("*/*/identity.json")):
+    candidates = [*sorted(root.glob("*/*/identity.json")),
+                  *sorted(root.parent.glob("*/identity.json"))]
+    for other in candidates:
         try:
             same = json.loads(other.read_text()).get("identity") == ident
         except (OSError, ValueError):
             continue
-        if same and other.parent != target:
-            for sub in ("trials", "models"):
-                if (other.parent / sub).is_dir():
-                    shutil.copytree(other.parent / sub, target / sub, dirs_exist_ok=True)
-            return
+        if not same or other.parent.resolve() == target.resolve():
+            continue
+        for key in trial_keys(protocol):
+            trial = other.parent / "trials" / f"{key.stem}.json"
+            model = other.parent / "models" / f"{key.stem}.npz"
+            if trial.is_file() and model.is_file():
+                (target / "trials").mkdir(parents=True, exist_ok=True)
+                (target / "models").mkdir(parents=True, exist_ok=True)
+                # The model first, then the trial file, as the runner itself saves them.
+                shutil.copyfile(model, target / "models" / model.name)
+                shutil.copyfile(trial, target / "trials" / trial.name)
+        return
 
 
 def run_ablation(path: str | os.PathLike, out: Path, jobs: int = 1, progress: bool = True,
