@@ -1,8 +1,13 @@
-# The closest prior methods beside the paper's, on soccer (5 seeds per condition; otherwise
-# the paper-scale protocol). See tabletop.yaml in this folder.
+# The closest prior methods beside the paper's, on soccer: 5 seeds per condition, success
+# measured on every 4th evaluation placement (126 of 504); otherwise the paper-scale protocol.
+# The reduced evaluation set keeps the three rules' 30 trials within a quarter of an hour on
+# two cores (a full-set soccer trial under the positioning reading costs about 3 CPU-minutes,
+# almost all of it greedy rollouts); the rules are compared with each other on the same
+# placements, seeds and demonstrations. See tabletop.yaml in this folder.
 base: ../soccer.yaml
-overrides: [seeds=5, "evaluation.recognizers=[value_rise, inverse_planning]"]
+overrides: [seeds=5, evaluation.placements=126,
+            "evaluation.recognizers=[value_rise, inverse_planning]"]
 variants:
-  paper: [learner.observation_rule=paper]
-  implicit_imitation: [learner.observation_rule=implicit_imitation]
-  labelled: [learner.observation_rule=labelled]
+  paper: [learner.observation_rule=paper]                            # V' = max(V, eta^n V^o)
+  implicit_imitation: [learner.observation_rule=implicit_imitation]  # Price & Boutilier 2003
+  labelled: [learner.observation_rule=labelled]                      # told what it watched
