@@ -42,5 +42,5 @@ conditions:
   - {observe: 5}
   - {learn: 10}
 episodes: 300
-seeds: 5
+seeds: 10
 seed: 0
