@@ -342,8 +342,13 @@ def difficulty(results_dirs, out):
               help="Whose saved learners to examine.")
 @click.option("--placements", type=click.IntRange(1), default=126, show_default=True,
               help="Evaluation placements for the rollouts (a spread-out subset).")
+@click.option("--course", is_flag=True,
+              help="Instead, replay each saved learner's learning (without its evaluation) and "
+              "measure at every evaluation point when each module was first paid, eta^n on the "
+              "successors V^o covers and the share of backups V^o decides; writes course.csv "
+              "and course.md.")
 @_user_errors
-def mechanisms(results_dir, condition, placements):
+def mechanisms(results_dir, condition, placements, course):
     """Measure what observation does inside the trained learners of RESULTS_DIR: how much of
     the state space V^o covers, how many greedy choices it changed, and how well the greedy
     policy on V^o alone succeeds. Writes mechanisms.csv and mechanisms.md there."""
@@ -355,6 +360,18 @@ def mechanisms(results_dir, condition, placements):
     if not (path / "protocol.yaml").is_file() or not (path / "models").is_dir():
         raise ReproError("no protocol.yaml and models/ here (not a results directory)",
                          str(path))
+    if course:
+        from repro.experiment.mechanisms import COURSE_COLUMNS, course_markdown, learning_course
+
+        rows = learning_course(path, condition=condition)
+        if not rows:
+            raise ReproError(f"no saved learners of condition {condition!r}",
+                             str(path / "models"))
+        atomic_write_text(path / "course.csv", csv_text(COURSE_COLUMNS, rows))
+        text = course_markdown(rows)
+        atomic_write_text(path / "course.md", text)
+        click.echo(text, nl=False)
+        return
     rows = measure(path, condition=condition, placements=placements)
     if not rows:
         raise ReproError(f"no saved learners of condition {condition!r}", str(path / "models"))

@@ -203,3 +203,29 @@ def test_gate_that_cycles_still_ends_planning(seed):
             sel = src == s
             best = max(best, np.dot(cnt[sel] / cnt[sel].sum(), R[dst[sel]] + g * V[dst[sel]]))
         assert abs(best - V[s]) < 1e-7
+
+
+def test_successor_terms_and_the_share_observation_decides_by_hand():
+    from repro.experiment.mechanisms import successor_observation
+
+    # Own: (0, a0) -> 1 three times and -> 0 once; (1, a0) -> 1 once. eta = 1/2, n = N[s,a,s'].
+    # Observed chain 0 -> 1 -> goal paid 1: V^o = [0.9, 1, 0]. V set by hand to [0.5, 0.2, 0].
+    m = chain_module(PaperBackup(eta=0.5))
+    for _ in range(3):
+        m.record(0, 0, 1)
+    m.record(0, 0, 0)
+    m.record(1, 0, 1)
+    m.observe_reward(m.goal, 1.0)
+    m.set_observed([np.array([0, 1, m.goal])])
+    np.testing.assert_allclose(m.observed_value, [0.9, 1.0, 0.0])
+    m.V = np.array([0.5, 0.2, 0.0])
+    t = m.backup.successor_terms(m)
+    got = sorted(zip(t["prob"], t["eta_n"], t["observed"], t["own"]))
+    want = sorted([(0.75, 0.125, 1.0, 0.2), (0.25, 0.5, 0.9, 0.5), (1.0, 0.5, 1.0, 0.2)])
+    np.testing.assert_allclose(got, want)
+    # Decides: 0.125 * 1 < 0.2 no; 0.45 < 0.5 no; 0.5 > 0.2 yes -> 1 of the 2 units of pair
+    # probability. eta^n over covered successors: (0.75/8 + 0.25/2 + 1/2) / 2 = 0.359375.
+    weight, decided = successor_observation(m)
+    assert weight == pytest.approx(0.359375) and decided == pytest.approx(0.5)
+    # The same entries plan V: the backup of (1, a0) uses eta^n V^o(1) = 0.5 over V(1) = 0.2.
+    np.testing.assert_allclose(m.q_values(1), [0.9 * 0.5])

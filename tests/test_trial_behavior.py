@@ -482,3 +482,33 @@ def test_real_worlds_share_experience_and_attribute_by_goal(world, behaviors):
         mod = diag["modules"][name]
         assert mod["attributed_correctly"] == mod["observed_of_this_behavior"]
     assert sum(diag["modules"][n]["attributed"] for n in behaviors) > 0
+
+
+def test_learning_course_replays_the_trial_and_finds_the_first_paid_episode(tmp_path):
+    # The course replays the saved learner's learning without evaluating; the episode in which
+    # each module was first paid is checked against the world's own journal of that learning.
+    import csv
+
+    from repro.experiment.mechanisms import learning_course
+    from repro.experiment.runner import run_protocol
+
+    protocol = protocol_from_data({**GRID, "episodes": 30})
+    out = tmp_path / "grid"
+    gw.JOURNAL.clear()
+    run_protocol(protocol, out, jobs=1, progress=False, plots=False)
+    journal = copy.deepcopy(gw.JOURNAL)
+    gw.JOURNAL.clear()
+    rows = learning_course(out, "observation")
+    # self ran first (30 own episodes), then observation (3 of every 6 episodes are own: 15)
+    learned = learning_episodes(journal)
+    assert len(learned) == 30 + 15
+    own_episodes = learned[30:]
+    last = {r["behavior"]: r for r in rows if r["episode"] == 30}
+    for j, name in enumerate(NAMES):
+        paid = [any(flags[j] for _, _, flags in e["steps"]) for e in own_episodes]
+        want = paid.index(True) + 1 if any(paid) else ""
+        assert last[name]["first_paid_own_episode"] == want
+        assert last[name]["paid_own_episodes"] == sum(paid)
+    with open(out / "metrics.csv") as fh:
+        points = sorted({int(r["episode"]) for r in csv.DictReader(fh)} - {0})
+    assert sorted({r["episode"] for r in rows}) == points

@@ -10,6 +10,12 @@ For the learners of a results directory (``models/<condition>-seed<k>.npz``) and
   ``V^o`` alone (``Q^o(s, a) = sum_s' P(s'|s,a) [R(s') + gamma V^o(s')]``, untried actions by
   the module's ``untried`` rule): how good a guide the observed values are by themselves;
 - ``final_success``: the same rollouts with the learner's own greedy policy, for comparison.
+
+``learning_course`` replays a saved learner's learning (the trial's own random streams,
+without its evaluation) and measures at every evaluation point what issue 12 asks of a behavior
+that gains from watching and one that does not: when its module was first paid in an own
+episode, how far ``eta^n`` has decayed on the successors ``V^o`` covers, and the share of its
+backups the observed value decides.
 """
 
 from __future__ import annotations
@@ -19,9 +25,13 @@ from pathlib import Path
 
 import numpy as np
 
+from repro.errors import ReproError
+from repro.experiment import seeds as seed_streams
+from repro.experiment.components import build_learner, build_source
 from repro.experiment.evaluation import EvaluationSetup, GreedyPolicy, greedy_rollout
 from repro.experiment.protocol import load_protocol
-from repro.experiment.recognize import load_models
+from repro.experiment.recognize import load_models, model_arrays
+from repro.experiment.trial import run_phases
 from repro.learning import BehaviorModule
 from repro.schema import TIE_TOL
 
@@ -123,3 +133,99 @@ def mechanisms(results_dir: str | os.PathLike, condition: str = "observation",
                          "observed_policy_success": wins_obs / len(chosen),
                          "final_success": wins_own / len(chosen)})
     return rows
+
+
+COURSE_COLUMNS = ("condition", "seed", "episode", "own_episodes", "behavior",
+                  "first_paid_own_episode", "paid_own_episodes", "observed_coverage",
+                  "observed_weight", "observed_backup_share")
+
+
+def successor_observation(module) -> tuple[float, float]:
+    """For a module planned by the paper's rule, weighing each successor entry ``(s, a, s')``
+    by ``P(s'|s,a)`` as its backup does, so that every visited pair counts once: (the mean
+    ``eta^n`` over the entries whose ``V^o(s')`` is positive, the share of the backed-up
+    probability where ``eta^n V^o(s')`` exceeds ``V(s')``, i.e. that the observed value
+    decides). (nan, nan) for another rule or an empty model."""
+    terms = getattr(module.backup, "successor_terms", None)
+    if terms is None:
+        return float("nan"), float("nan")
+    t = terms(module)
+    p = t["prob"]
+    if not p.sum() > 0:
+        return float("nan"), float("nan")
+    covered = t["observed"] > 0
+    weight = (float(np.sum(p[covered] * t["eta_n"][covered]) / np.sum(p[covered]))
+              if covered.any() else float("nan"))
+    decided = float(np.sum(p[t["eta_n"] * t["observed"] > t["own"]]) / np.sum(p))
+    return weight, decided
+
+
+def learning_course(results_dir: str | os.PathLike, condition: str = "observation") -> list[dict]:
+    """One row per (seed, evaluation point after episode 0, module) of ``condition``'s saved
+    learners, by replaying each trial's learning (see the module docstring). The replayed
+    learner must end equal to the saved one, array for array, or a ``ReproError`` says so.
+    ``first_paid_own_episode``: 1-based own episode in which the module's goal was first
+    reached (shared experience: in any behavior's episode), empty before."""
+    path = Path(results_dir)
+    proto = load_protocol(path / "protocol.yaml")
+    rows = []
+    for model in sorted((path / "models").glob(f"{condition}-seed*.npz"),
+                        key=lambda p: int(p.stem.rsplit("seed", 1)[1])):
+        seed = int(model.stem.rsplit("seed", 1)[1])
+        setup = EvaluationSetup(proto, seed)
+        learner = build_learner(proto, setup,
+                                seed_streams.stream(proto.seed, condition, seed, "modules"))
+        journal: list = []
+        first: list[int | None] = [None] * len(learner.modules)
+        paid = [0] * len(learner.modules)
+        seen = 0
+        for episode, own in run_phases(proto, condition, seed, setup, learner,
+                                       build_source(proto, setup), journal):
+            for k, _, flags in journal[seen:]:
+                for j in np.flatnonzero(flags):
+                    paid[j] += 1
+                    first[j] = k + 1 if first[j] is None else first[j]
+            seen = len(journal)
+            for j, m in enumerate(learner.modules):
+                weight, decided = successor_observation(m)
+                rows.append({"condition": condition, "seed": seed, "episode": episode,
+                             "own_episodes": own, "behavior": m.name,
+                             "first_paid_own_episode": "" if first[j] is None else first[j],
+                             "paid_own_episodes": paid[j],
+                             "observed_coverage": float(np.mean(m.observed_value[: m.goal] > 0)),
+                             "observed_weight": weight, "observed_backup_share": decided})
+        replayed = model_arrays(learner.modules, proto.world.name, dict(proto.world.params),
+                                proto.recognition.model_dump())
+        with np.load(model, allow_pickle=False) as saved:
+            same = set(saved.files) == set(replayed) and all(
+                np.array_equal(saved[k], replayed[k]) for k in saved.files if k in replayed)
+        if not same:
+            raise ReproError("the replayed learning does not end in the saved learner (was it "
+                             "written by another version of repro?)", str(model))
+    return rows
+
+
+def course_markdown(rows: list[dict]) -> str:
+    """Per behavior: the median first paid own episode over seeds, and the means over seeds of
+    the observed weight and backup share at the first, middle and last evaluation points."""
+    points = sorted({r["episode"] for r in rows})
+    picks = [points[0], points[len(points) // 2], points[-1]]
+    head = " | ".join(f"{k} at episode {e}" for e in picks
+                      for k in ("eta^n on V^o", "backups V^o decides"))
+    lines = [f"| behavior | first paid own episode (median over seeds) | {head} |",
+             "|---|---:|" + "---:|" * (2 * len(picks))]
+    for b in dict.fromkeys(r["behavior"] for r in rows):
+        mine = [r for r in rows if r["behavior"] == b]
+        last = [r for r in mine if r["episode"] == points[-1]]
+        firsts = [r["first_paid_own_episode"] for r in last]
+        never = sum(f == "" for f in firsts)
+        med = float(np.median([np.inf if f == "" else f for f in firsts]))
+        cells = [("never" if np.isinf(med) else f"{med:g}")
+                 + (f" ({never} of {len(firsts)} never)" if never else "")]
+        for e in picks:
+            at = [r for r in mine if r["episode"] == e]
+            for k in ("observed_weight", "observed_backup_share"):
+                vals = [r[k] for r in at]
+                cells.append("n/a" if all(np.isnan(vals)) else f"{np.nanmean(vals):.3f}")
+        lines.append(f"| {b} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"

@@ -10,7 +10,7 @@ What learns, what it watches and how it recognizes are built by name from the pr
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -59,15 +59,16 @@ def evaluation_points(protocol: Protocol, condition: str) -> list[tuple[int, int
 
 
 def learning_episode(setup: EvaluationSetup, learner: Learner, target: int, epsilon: float,
-                     rng: np.random.Generator) -> None:
+                     rng: np.random.Generator) -> np.ndarray:
     """One own episode practising behavior ``target`` from a random start; every module learns
     from every transition (shared experience). Ends at the target's goal or after
-    ``setup.learn_steps`` control periods."""
+    ``setup.learn_steps`` control periods. Returns (n_modules,) bools: whose goal was reached
+    at some period of the episode (the rewards the modules were paid)."""
     world, cols = setup.world, setup.goal_col
     episode = world.new_episode(world.random_placement(rng, "learner"), "learner")
     frame = episode.frame()
     x, flags = world.state_vars(frame), world.goals(frame)[cols]
-    steps = 0
+    steps, paid = 0, np.zeros(len(cols), dtype=bool)
     while steps < setup.learn_steps and not flags[target]:
         s = learner.states(x, flags)
         action = learner.act(target, s, epsilon, rng)
@@ -77,7 +78,38 @@ def learning_episode(setup: EvaluationSetup, learner: Learner, target: int, epsi
         steps += periods
         flags = now[cols]
         learner.update(s, action, x, latched[cols])
+        paid |= latched[cols]
     learner.end_episode()
+    return paid
+
+
+def run_phases(protocol: Protocol, condition: str, seed_index: int, setup: EvaluationSetup,
+               learner: Learner, source, journal: list | None = None) -> Iterator[tuple[int, int]]:
+    """The condition's phases (learn N own episodes, or observe N demonstrations), looped until
+    ``protocol.episodes`` episodes have passed; yields (episode, own episodes) after every loop,
+    once the learner has assimilated it. ``journal``, if given, gets (own episode index, target,
+    the episode's paid flags) per own episode. The randomness is the trial's own streams, so a
+    replay without evaluation learns exactly what the trial learned."""
+    rng_learn = seeds.stream(protocol.seed, condition, seed_index, "learning")
+    rng_obs = seeds.stream(protocol.seed, condition, seed_index, "observation")
+    episode = own = 0
+    while episode < protocol.episodes:
+        for phase in protocol.conditions[condition]:
+            n = min(phase.episodes, protocol.episodes - episode)
+            for _ in range(n):
+                if phase.kind == "learn":
+                    target = own % len(learner.modules)  # round-robin over the behaviors
+                    paid = learning_episode(setup, learner, target, protocol.learner.epsilon,
+                                            rng_learn)
+                    if journal is not None:
+                        journal.append((own, target, paid))
+                    own += 1
+                else:
+                    seen = source.next(rng_obs)
+                    learner.observe(seen.state_vars, seen.goals[:, setup.goal_col], seen.label)
+            episode += n
+            learner.assimilate()  # the whole history, with the current values
+        yield episode, own
 
 
 def run_trial(
@@ -100,13 +132,10 @@ def run_trial(
     source = build_source(protocol, setup)
     evaluator = Evaluator(setup, learner.recognition, rollout_map, rollout_chunks, also={
         m: build_recognition(protocol.recognition, m) for m in protocol.evaluation.recognizers})
-    rng_learn = seeds.stream(protocol.seed, condition, seed_index, "learning")
-    rng_obs = seeds.stream(protocol.seed, condition, seed_index, "observation")
     result = TrialResult(condition=condition, seed=seed_index)
     last_point = evaluation_points(protocol, condition)[-1][0]
-    episode = own = 0
 
-    def evaluate() -> None:
+    def evaluate(episode: int, own: int) -> None:
         rows, traces = evaluator.evaluate(learner.modules, episode, own, condition, seed_index,
                                           traces=episode == last_point)
         result.metrics.extend(rows)
@@ -114,21 +143,9 @@ def run_trial(
         if progress is not None:
             progress(1)
 
-    evaluate()
-    while episode < protocol.episodes:
-        for phase in protocol.conditions[condition]:
-            n = min(phase.episodes, protocol.episodes - episode)
-            for _ in range(n):
-                if phase.kind == "learn":
-                    target = own % len(learner.modules)  # round-robin over the behaviors
-                    learning_episode(setup, learner, target, protocol.learner.epsilon, rng_learn)
-                    own += 1
-                else:
-                    seen = source.next(rng_obs)
-                    learner.observe(seen.state_vars, seen.goals[:, setup.goal_col], seen.label)
-            episode += n
-            learner.assimilate()  # the whole history, with the current values
-        evaluate()
+    evaluate(0, 0)
+    for episode, own in run_phases(protocol, condition, seed_index, setup, learner, source):
+        evaluate(episode, own)
 
     result.models = model_arrays(learner.modules, protocol.world.name,
                                  dict(protocol.world.params), protocol.recognition.model_dump())

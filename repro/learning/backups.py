@@ -52,15 +52,30 @@ class PaperBackup:
         """The constructor's keyword arguments."""
         return {"eta": self.eta, "eta_count": self.eta_count}
 
-    def _successor_weights(self, module, dst, cnt, pair_n) -> np.ndarray:
-        """``eta^n V^o(s')`` for successors ``dst`` given their transition and pair counts."""
+    def _discount(self, module, dst, cnt, pair_n) -> np.ndarray:
+        """``eta^n`` for successors ``dst`` given their transition and pair counts."""
         if self.eta_count == "transition":
             n = cnt
         elif self.eta_count == "pair":
             n = pair_n
         else:
             n = module.state_counts[dst]
-        return self.eta ** np.asarray(n, dtype=float) * module.observed_value[dst]
+        return self.eta ** np.asarray(n, dtype=float)
+
+    def _successor_weights(self, module, dst, cnt, pair_n) -> np.ndarray:
+        """``eta^n V^o(s')`` for successors ``dst`` given their transition and pair counts."""
+        return self._discount(module, dst, cnt, pair_n) * module.observed_value[dst]
+
+    def successor_terms(self, module) -> dict[str, np.ndarray]:
+        """The two sides of the rule's max at every successor entry ``(s, a, s')`` of the
+        visited pairs, as the next plan sees them: ``prob`` (K,) the entry's ``P(s'|s,a)``,
+        ``eta_n`` (K,) the weight ``eta^n``, ``observed`` (K,) ``V^o(s')`` and ``own`` (K,)
+        ``V(s')``. The observed value decides an entry's backup where
+        ``eta_n * observed > own``."""
+        c = module.model_csr()
+        dst = c["dst"]
+        return {"prob": c["prob"], "eta_n": self._discount(module, dst, c["cnt"], c["pair_n"]),
+                "observed": module.observed_value[dst].astype(float), "own": module.V[dst]}
 
     def plan(self, module, warm_start: bool = True) -> int:
         """Value iteration on ``V'`` over the visited pairs until no value moves by more than
