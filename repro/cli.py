@@ -302,8 +302,10 @@ def baselines(ablation, out, no_plots):
 @click.option("--out", type=click.Path(dir_okay=False), default="runs/difficulty",
               show_default=True, help="Figure path without suffix (PNG and PDF are written; "
               "the committed results/difficulty is `make investigation`'s).")
+@click.option("--behaviors", default=None, metavar="NAME[,NAME...]",
+              help="Only these behaviors (e.g. shoot,pass for a soccer sweep) [default: all].")
 @_user_errors
-def difficulty(results_dirs, out):
+def difficulty(results_dirs, out, behaviors):
     """Draw observation's learning-speed advantage against task difficulty (how often random
     exploration succeeds, measured anew from each directory's protocol.yaml) for every
     behavior of RESULTS_DIRS, e.g. both worlds; also writes the numbers as CSV."""
@@ -326,12 +328,21 @@ def difficulty(results_dirs, out):
         raise ReproError(f"--out: cannot create the folder ({exc.strerror})", out) from None
     for suffix in (".png", ".pdf", ".csv"):
         _check_output_file(str(Path(out).with_suffix(suffix)), "--out")
-    diffs = [random_exploration_success(load_protocol(d / "protocol.yaml")) for d in dirs]
-    points = difficulty_points(dirs, diffs)
+    chosen = None if behaviors is None else [b.strip() for b in behaviors.split(",") if b.strip()]
+    protocols = [load_protocol(d / "protocol.yaml") for d in dirs]
+    if chosen is not None:
+        known = {b for p in protocols for b in p.behaviors}
+        unknown = [b for b in chosen if b not in known]
+        if unknown or not chosen:
+            raise ReproError(f"{', '.join(unknown) or 'none given'}: not a behavior of these "
+                             f"studies (known: {', '.join(sorted(known))})", "--behaviors")
+    diffs = [random_exploration_success(p) for p in protocols]
+    points = difficulty_points(dirs, diffs, behaviors=chosen)
     with matplotlib.style.context(["default", STYLE]):
         paths = save_figure(plot_advantage_vs_difficulty(points), Path(out))
     atomic_write_text(Path(out).with_suffix(".csv"), csv_text(
-        ["world", "behavior", "axis", "random_success", "advantage", "ci_low", "ci_high"],
+        ["world", "study", "behavior", "axis", "random_success", "advantage", "ci_low",
+         "ci_high"],
         points))
     click.echo(" ".join(str(p) for p in [*paths, Path(out).with_suffix(".csv")]))
 

@@ -118,8 +118,18 @@ def test_difficulty_command_writes_figure_and_table(tmp_path):
         rows = list(csv.DictReader(fh))
     assert [r["behavior"] for r in rows] == ["blue_to_cyan", "red_to_cyan"]
     assert all(0 <= float(r["random_success"]) <= 1 for r in rows)
+    assert {r["study"] for r in rows} == {"run"}
     bad = runner.invoke(main, ["difficulty", str(tmp_path)])
     assert bad.exit_code == 2 and "not a results directory" in bad.output
+    # --behaviors keeps only the named ones; an unknown name is one line, exit 2
+    one = runner.invoke(main, ["difficulty", str(out), "--out", str(tmp_path / "e"),
+                               "--behaviors", "red_to_cyan"], catch_exceptions=False)
+    assert one.exit_code == 0, one.output
+    with open(tmp_path / "e.csv") as fh:
+        assert [r["behavior"] for r in csv.DictReader(fh)] == ["red_to_cyan"]
+    typo = runner.invoke(main, ["difficulty", str(out), "--behaviors", "red_to_cyna"])
+    assert typo.exit_code == 2 and "red_to_cyna" in typo.output
+    assert len(typo.output.strip().splitlines()) == 1
 
 
 def test_a_variant_equal_to_a_full_study_reuses_its_trials(tmp_path):

@@ -277,12 +277,19 @@ def plot_advantage_vs_difficulty(points: Sequence[dict], ax=None):
     if ax is None:
         ax = Figure(figsize=(5.2, 3.6), layout="constrained").add_subplot()
     markers = {"soccer": "o", "tabletop": "s"}
+    # Several studies of one world (a difficulty sweep): each point names its study.
+    studies: dict[str, set] = {}
     for p in points:
+        studies.setdefault(p["world"], set()).add(p.get("study"))
+    for p in points:
+        label = p["behavior"]
+        if len(studies[p["world"]]) > 1:
+            label = f"{label} ({p['study']})"
         ax.errorbar([p["random_success"]], [p["advantage"]],
                     yerr=[[p["advantage"] - p["ci_low"]], [p["ci_high"] - p["advantage"]]],
                     marker=markers.get(p["world"], "^"), color=MODULE_COLORS.get(p["behavior"]),
                     capsize=3, ls="none")
-        ax.annotate(p["behavior"], (p["random_success"], p["advantage"]), fontsize=7,
+        ax.annotate(label, (p["random_success"], p["advantage"]), fontsize=7,
                     xytext=(4, 3), textcoords="offset points")
     ax.axhline(0, color="black", lw=0.8)
     ax.set_xlabel("success of random exploration (held random actions, one learning episode)")
@@ -293,16 +300,20 @@ def plot_advantage_vs_difficulty(points: Sequence[dict], ax=None):
 
 
 def difficulty_points(results_dirs: Sequence[Path], difficulty: Sequence[Mapping[str, float]],
-                      axis: str = "episode") -> list[dict]:
-    """For every behavior of every results directory: world, difficulty (``difficulty[i]``
-    maps behavior -> random-exploration success for ``results_dirs[i]``) and advantage."""
+                      axis: str = "episode", behaviors: Sequence[str] | None = None) -> list[dict]:
+    """For every behavior (or those of ``behaviors``) of every results directory: world, study
+    (the directory's name), difficulty (``difficulty[i]`` maps behavior -> random-exploration
+    success for ``results_dirs[i]``) and advantage."""
     points = []
     for d, diff in zip(results_dirs, difficulty):
         rows = read_metrics(Path(d) / "metrics.csv")
         world = world_name(d) or Path(d).name
         for b in behaviors_of(rows):
+            if behaviors is not None and b not in behaviors:
+                continue
             value, lo, hi = advantage(rows, b, axis)
-            points.append({"world": world, "behavior": b, "axis": axis, "advantage": value,
+            points.append({"world": world, "study": Path(d).name, "behavior": b, "axis": axis,
+                           "advantage": value,
                            "ci_low": lo, "ci_high": hi, "random_success": diff[b]})
     return points
 
