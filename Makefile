@@ -63,15 +63,18 @@ ablations: $(STAMP)
 	$(BIN)/repro ablate protocols/ablations/tabletop-readings.yaml
 
 # The mechanism measurements of results/README.md, on the paper-scale results (after
-# `make reproduce`), and on the same learners stopped after 30 episodes.
+# `make reproduce` and `make ablations`): observation's advantage against task difficulty in
+# both worlds and along soccer's own difficulty sweep, what V^o does inside the trained
+# learners, and (--course) when each module was first paid and how much V^o decides as
+# learning goes on. Version 0.1's investigation is kept in results/v0.1/.
+SWEEP := $(sort $(wildcard results/ablations/soccer-difficulty/*/metrics.csv))
 investigation: $(STAMP)
-	$(BIN)/repro difficulty results/soccer results/tabletop --out results/difficulty
+	$(BIN)/repro difficulty results/soccer results/tabletop --out results/difficulty/worlds
+	$(BIN)/repro difficulty $(dir $(SWEEP)) --behaviors shoot,pass --out results/difficulty/soccer-sweep
 	$(BIN)/repro mechanisms results/soccer
+	$(BIN)/repro mechanisms results/soccer --course
 	$(BIN)/repro mechanisms results/tabletop --placements 81
-	$(BIN)/repro run protocols/soccer.yaml --episodes 30 --out results/early/soccer
-	$(BIN)/repro run protocols/tabletop.yaml --episodes 30 --out results/early/tabletop
-	$(BIN)/repro mechanisms results/early/soccer
-	$(BIN)/repro mechanisms results/early/tabletop --placements 81
+	$(BIN)/repro mechanisms results/tabletop --course
 
 # The closest prior methods side by side: learning rules and recognizers (protocols/baselines/).
 baselines: $(STAMP)
