@@ -1,6 +1,10 @@
-# What the model buys on soccer (5 seeds per condition; see tabletop.yaml in this folder).
+# What the model buys on soccer: 5 seeds per condition, success measured on every 4th
+# evaluation placement (126 of 504), otherwise the paper-scale protocol; see tabletop.yaml in
+# this folder. The reduced evaluation set keeps the 30 trials within about 20 minutes on two
+# cores (a full-set soccer trial costs 3-5 CPU-minutes, almost all of it greedy rollouts); the
+# three learners are compared on identical placements, seeds and demonstrations.
 base: ../soccer.yaml
-overrides: [seeds=5]
+overrides: [seeds=5, evaluation.placements=126]
 compare_to: model_based
 variants:
   model_based: [learner.kind=model_based]
