@@ -119,3 +119,23 @@ def test_bad_inverse_planning_input():
         InversePlanning(switch=1.5)
     with pytest.raises(ValueError):
         InversePlanning().reliabilities(GOALS, [np.array([0, 1])], None)
+
+
+def test_skipped_repeats_by_hand():
+    # Goal A's projection: 0, 1, 1, 2 (a repeat at t = 2); goal B's: 0, 2, 3, 3 (a repeat at
+    # t = 3). Likelihoods: +1 is 3/4 under A and 1/4 under B, +2 the other way round.
+    # "score": the repeats are never-seen steps, at the floor f = 0.01.
+    #   t=1: (1/2 * 3/4, 1/2 * 3/4) -> (1/2, 1/2)
+    #   t=2: A repeat f, B +1 1/4: (f/2, 1/8) / (f/2 + 1/8) -> A = 0.005 / 0.13
+    # "skip": a repeat has likelihood 1 for its own goal.
+    #   t=2: A 1, B 1/4: (1/2, 1/8) / (5/8) = (4/5, 1/5)
+    #   t=3: A +1 3/4, B repeat 1: (3/5, 1/5) / (4/5) = (3/4, 1/4)
+    a, b = np.array([0, 1, 1, 2]), np.array([0, 2, 3, 3])
+    scored = InversePlanning(beta=BETA, switch=0.0, floor=0.01).reliabilities(GOALS, [a, b])
+    np.testing.assert_allclose(scored[:, 1], [0.5, 0.5])
+    np.testing.assert_allclose(scored[0, 2], 0.005 / 0.13)
+    skipped = InversePlanning(beta=BETA, switch=0.0, floor=0.01, repeats="skip").reliabilities(
+        GOALS, [a, b])
+    np.testing.assert_allclose(skipped, [[0.5, 0.5, 0.8, 0.75], [0.5, 0.5, 0.2, 0.25]])
+    with pytest.raises(ValueError, match="repeats"):
+        InversePlanning(repeats="drop")

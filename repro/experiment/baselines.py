@@ -92,6 +92,80 @@ def noisy_rows(run_dir: Path, methods: tuple[str, ...], condition: str = "observ
     return out
 
 
+IP_VARIANTS = {"as configured": {}, "beta x5": {"beta": 5.0}, "beta x25": {"beta": 25.0},
+               "repeats skipped": {"repeats": "skip"}}
+
+
+def inverse_planning_rows(run_dir: Path, condition: str = "observation") -> list[dict]:
+    """What inverse planning makes of the test demonstrations, by the final learners of
+    ``condition``: per shown behavior, the share of steps that stay in the shown module's
+    state, the share of steps on which the shown goal alone has the highest likelihood (with
+    M goals, 1/M is chance), and the final period rate of inverse planning as configured, with
+    ``beta`` five and twenty-five times larger, and with the repeats skipped
+    (``InversePlanning(repeats="skip")``). The first period rate equals the run's own."""
+    from repro.learning.inverse_planning import InversePlanning
+    from repro.learning.recognizers import VALUE_READINGS, Recognition
+
+    proto = load_protocol(run_dir / "protocol.yaml")
+    spec = proto.recognition
+    base = spec.options("inverse_planning")
+    reading = VALUE_READINGS.member(spec.value).factory
+
+    def recognition(change: dict) -> Recognition:
+        opts = {**base, **change}
+        if "beta" in change:
+            opts["beta"] = base["beta"] * change["beta"]
+        return Recognition(InversePlanning(**opts), reading, spec.threshold)
+
+    variants = {k: recognition(v) for k, v in IP_VARIANTS.items()}
+    ip = variants["as configured"].recognizer
+    acc: dict[tuple, list] = {}
+    for path in sorted((run_dir / "models").glob(f"{condition}-seed*.npz")):
+        seed = int(path.stem.rsplit("seed", 1)[1])
+        _, modules, _ = load_models(path)
+        setup = EvaluationSetup(proto, seed)
+        evaluator = Evaluator(setup, variants["as configured"])
+        for k, r in variants.items():
+            for m, values in zip(modules, evaluator.recognizer_measures(r, modules)):
+                acc.setdefault((m.name, k), []).append(values["period_rate"])
+        for j, demo in evaluator.demos:
+            x = np.asarray(demo.state_vars, dtype=float)
+            goals = np.asarray(demo.goals, dtype=bool)
+            states = [m.project(x, goals[:, setup.goal_col[i]]) for i, m in enumerate(modules)]
+            for t in range(1, len(x)):
+                lik = np.array([ip.likelihood(m, states[i][t - 1], states[i][t])
+                                for i, m in enumerate(modules)])
+                acc.setdefault((modules[j].name, "stay"), []).append(
+                    states[j][t - 1] == states[j][t])
+                acc.setdefault((modules[j].name, "top"), []).append(
+                    lik[j] > np.delete(lik, j).max())
+    out = []
+    for name in dict.fromkeys(b for b, _ in acc):
+        out.append({"behavior": name, "repeat_share": float(np.mean(acc[name, "stay"])),
+                    "shown_goal_most_likely": float(np.mean(acc[name, "top"])),
+                    **{f"period_rate ({k})": float(np.mean(acc[name, k])) for k in IP_VARIANTS}})
+    return out
+
+
+def inverse_planning_markdown(rows: list[dict], n_goals: int) -> str:
+    """The table of ``inverse_planning_rows``."""
+    lines = ["", "## What inverse planning sees", "",
+             "By the final observation learners of the `paper` rule on the run's test "
+             "demonstrations, means over seeds and steps: the share of control periods in "
+             "which the shown behavior's module state does not change; the share in which the "
+             f"shown goal alone explains the step best (chance: 1/{n_goals}); and inverse "
+             "planning's final period rate as configured, with a five and a twenty-five times "
+             "larger beta, and with the steps that stay skipped.", "",
+             "| behavior shown | steps that stay | shown goal most likely | "
+             + " | ".join(f"period rate, {k}" for k in IP_VARIANTS) + " |",
+             "|---|---:|---:|" + "---:|" * len(IP_VARIANTS)]
+    for r in rows:
+        lines.append(f"| {r['behavior']} | {_fmt(r['repeat_share'])} | "
+                     f"{_fmt(r['shown_goal_most_likely'])} | "
+                     + " | ".join(_fmt(r[f"period_rate ({k})"]) for k in IP_VARIANTS) + " |")
+    return "\n".join(lines) + "\n"
+
+
 def _fmt(x: float, digits: int = 2) -> str:
     return "—" if x is None or math.isnan(x) else f"{x:.{digits}f}"
 
@@ -156,6 +230,10 @@ def run_baselines_report(ablation_file: str, out: Path, plots: bool = True) -> P
     paper = "paper" if "paper" in spec.variants else next(iter(spec.variants))
     recog = recognizer_rows(out / paper, methods) + noisy_rows(out / paper, methods)
     text = baselines_markdown(first.world.name, advantage, recog)
+    seen = inverse_planning_rows(out / paper) if "inverse_planning" in methods else []
+    if seen:
+        text += inverse_planning_markdown(seen, len(seen))
+        atomic_write_text(out / "inverse_planning.csv", csv_text(list(seen[0]), seen))
     atomic_write_text(out / "baselines.md", text)
     atomic_write_text(out / "baselines.csv", csv_text(
         ["recognizer", "condition", "behavior", "point", "episode", "noise", "period_rate",

@@ -47,20 +47,31 @@ class InversePlanning:
         beta: inverse temperature of the Boltzmann policy (1 / value units).
         switch: probability per step that the goal is redrawn uniformly (``0 <= switch <= 1``).
         floor: lower bound of a step's likelihood (``floor > 0``).
+        repeats: ``"score"`` (the default, as above) scores a step that stays in a module's
+            state like any other; ``"skip"`` gives it likelihood 1 under that module's goal
+            (no evidence for or against it), so only state changes move the posterior apart
+            and the switching prior alone acts on the steps that stay. Not a protocol key: the
+            ``repro baselines`` report uses it to measure what the repeats cost.
     """
 
     name = "inverse_planning"
+    REPEATS = ("score", "skip")
 
-    def __init__(self, beta: float = 10.0, switch: float = 0.01, floor: float = 1e-3):
+    def __init__(self, beta: float = 10.0, switch: float = 0.01, floor: float = 1e-3,
+                 repeats: str = "score"):
         if not beta >= 0.0 or not 0.0 <= switch <= 1.0 or not floor > 0.0:
             raise ValueError("need beta >= 0, 0 <= switch <= 1 and floor > 0")
+        if repeats not in self.REPEATS:
+            raise ValueError(f"repeats must be one of {self.REPEATS}, got {repeats!r}")
         self.beta = float(beta)
         self.switch = float(switch)
         self.floor = float(floor)
+        self.repeats = repeats
 
     def params(self) -> dict:
         """The constructor's keyword arguments."""
-        return {"beta": self.beta, "switch": self.switch, "floor": self.floor}
+        return {"beta": self.beta, "switch": self.switch, "floor": self.floor,
+                "repeats": self.repeats}
 
     def likelihood(self, module, s: int, s_next: int) -> float:
         """``max(sum_a P(s_next|s,a) P(a|s), floor)`` under ``module`` as the goal."""
@@ -92,6 +103,9 @@ class InversePlanning:
             lik = np.empty(M)
             for i, (m, seq) in enumerate(zip(modules, seqs, strict=True)):
                 key = (int(seq[t - 1]), int(seq[t]))
+                if key[0] == key[1] and self.repeats == "skip":
+                    lik[i] = 1.0
+                    continue
                 if key not in cache[i]:
                     cache[i][key] = self.likelihood(m, *key)
                 lik[i] = cache[i][key]
