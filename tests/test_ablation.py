@@ -160,3 +160,12 @@ def test_a_variant_equal_to_a_full_study_reuses_its_trials(tmp_path):
         full = [r for r in csv.DictReader(fh) if r["seed"] == "0"]
     with open(out / "default" / "metrics.csv") as fh:
         assert list(csv.DictReader(fh)) == full
+    # Another folder's ablation with the `zero` variant starts from this one's trials.
+    other = results / "model-free" / "tiny"
+    result = runner.invoke(main, ["ablate", str(tmp_path / "abl.yaml"), "--out", str(other),
+                                  "--jobs", "1", "--quiet", "--variant", "zero"],
+                           catch_exceptions=False)
+    assert result.exit_code == 0, result.output
+    assert json.loads((other / "zero" / "manifest.json").read_text())["trials_run"] == 0
+    assert ((other / "zero" / "metrics.csv").read_bytes()
+            == (out / "zero" / "metrics.csv").read_bytes())

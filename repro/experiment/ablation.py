@@ -76,8 +76,10 @@ def load_ablation(path: str | os.PathLike) -> tuple[AblationSpec, dict[str, Prot
 def _reuse_identical(protocol: Protocol, target: Path, root: Path) -> None:
     """Seed ``target`` with the finished trials of another study that resolves to the same
     protocol: a variant of another ablation under ``root`` (e.g. the baseline shared by several
-    ablation files), or a full study beside ``root`` (e.g. ``results/soccer`` for the
-    ``model_based`` arm of ``results/model-free/soccer``). A trial is a pure function of its
+    ablation files), a full study beside ``root`` (e.g. ``results/soccer`` for the
+    ``model_based`` arm of ``results/model-free/soccer``), or a variant of another folder's
+    ablation there (``results/ablations/soccer-readings/default`` for the same arm at 126
+    placements). A trial is a pure function of its
     protocol and seed, so its file is the same whoever ran it; only the seeds this protocol
     runs are copied, and the runner still checks each file's identity before it skips a trial."""
     if (target / "trials").is_dir() and any((target / "trials").iterdir()):
@@ -85,8 +87,10 @@ def _reuse_identical(protocol: Protocol, target: Path, root: Path) -> None:
     from repro.experiment.runner import trial_keys
 
     ident = protocol.identity()
+    # Every study under the results folder that holds ``root`` (e.g. results/), nearest first.
     candidates = [*sorted(root.glob("*/*/identity.json")),
-                  *sorted(root.parent.glob("*/identity.json"))]
+                  *sorted(root.parent.glob("*/identity.json")),
+                  *sorted(root.parent.glob("*/*/*/identity.json"))]
     for other in candidates:
         try:
             same = json.loads(other.read_text()).get("identity") == ident
