@@ -47,6 +47,11 @@ def test_augmented_backup_three_state_chain_fixed_point(c):
     np.testing.assert_allclose(m.q_values(0), [0.9 * 9 / 11], atol=1e-11)
     np.testing.assert_allclose(m.combined_value([0, 1, m.goal]), [9 / 11, 1.0, 1.0], atol=1e-11)
     assert list(m.backup.gate(m)) == [True, True, False]
+    # The course's measure: both states with an observed chain (0 and 1) have the gate open.
+    from repro.experiment.mechanisms import successor_observation
+
+    weight, decided = successor_observation(m)
+    assert np.isnan(weight) and decided == 1.0
 
 
 def test_augmented_backup_gate_closed_keeps_own_value():

@@ -145,10 +145,21 @@ def successor_observation(module) -> tuple[float, float]:
     by ``P(s'|s,a)`` as its backup does, so that every visited pair counts once: (the mean
     ``eta^n`` over the entries whose ``V^o(s')`` is positive, the share of the backed-up
     probability where ``eta^n V^o(s')`` exceeds ``V(s')``, i.e. that the observed value
-    decides). (nan, nan) for another rule or an empty model."""
+    decides). Under implicit imitation (nan, the share of the states with an observed chain
+    where the confidence gate lets the mentor term set the value); (nan, nan) for another
+    rule or an empty model."""
     terms = getattr(module.backup, "successor_terms", None)
     if terms is None:
-        return float("nan"), float("nan")
+        gate = getattr(module.backup, "gate", None)
+        if gate is None:
+            return float("nan"), float("nan")
+        # Implicit imitation: the share of the states with an observed chain whose value the
+        # mentor term sets (the confidence gate is open there; no eta^n in this rule).
+        mentored = np.unique(module.observed_chain[0])
+        mentored = mentored[mentored != module.goal]
+        if not len(mentored):
+            return float("nan"), float("nan")
+        return float("nan"), float(np.mean(gate(module)[mentored]))
     t = terms(module)
     p = t["prob"]
     if not p.sum() > 0:
