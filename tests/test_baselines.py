@@ -72,3 +72,8 @@ def test_baselines_tables_and_what_inverse_planning_sees(tmp_path):
                    and t["condition"] == "observation" and float(t["noise"]) == 1.0)
         assert float(row["period_rate"]) == pytest.approx(want, abs=1e-12)
     assert {float(t["noise"]) for t in table} == {1.0, 2.0, 4.0}
+    readings = _rows(out / "readings.csv")
+    assert {(r["value"], float(r["noise"])) for r in readings} == {
+        (v, f) for v in ("binned", "interpolated") for f in (1.0, 2.0, 4.0)}
+    assert all(0.0 <= float(r["period_rate"]) <= 1.0 for r in readings)
+    assert "The value recognition reads" in text

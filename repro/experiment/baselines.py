@@ -58,9 +58,10 @@ def recognizer_rows(run_dir: Path, methods: tuple[str, ...]) -> list[dict]:
 
 
 def noisy_rows(run_dir: Path, methods: tuple[str, ...], condition: str = "observation",
-               factors=NOISE_FACTORS[1:]) -> list[dict]:
+               factors=NOISE_FACTORS[1:], value: str | None = None) -> list[dict]:
     """The same measures on fresh test demonstrations seen with the observer's noise times
-    each factor, by the final learners of ``condition`` (models/<condition>-seed<k>.npz)."""
+    each factor, by the final learners of ``condition`` (models/<condition>-seed<k>.npz);
+    ``value`` reads another value (``recognition.value``) than the run's."""
     models = sorted((run_dir / "models").glob(f"{condition}-seed*.npz"))
     if not models:
         return []
@@ -72,7 +73,8 @@ def noisy_rows(run_dir: Path, methods: tuple[str, ...], condition: str = "observ
     for factor in factors:
         noisy = load_protocol(run_dir / "protocol.yaml", [
             f"world.params.{key}={sigma * factor!r}",
-            f"evaluation.demonstrations={NOISY_DEMOS}"])
+            f"evaluation.demonstrations={NOISY_DEMOS}",
+            *([f"recognition.value={value}"] if value else [])])
         acc: dict[tuple, list] = {}
         for path in models:
             seed = int(path.stem.rsplit("seed", 1)[1])
@@ -90,6 +92,39 @@ def noisy_rows(run_dir: Path, methods: tuple[str, ...], condition: str = "observ
                             k: float(np.mean([v[k] for v in values]))
                             for k in ("period_rate", "accuracy", "latency")}})
     return out
+
+
+def reading_rows(run_dir: Path, condition: str = "observation") -> list[dict]:
+    """The paper's recognizer under every value reading (``recognition.value``), by the same
+    final learners, on fresh test demonstrations at the observer's noise and twice and four
+    times it: isolates what the reading does to recognition from what it did to learning."""
+    from repro.learning.recognizers import VALUE_READINGS
+
+    out = []
+    for value in VALUE_READINGS.names():
+        for r in noisy_rows(run_dir, ("value_rise",), condition, NOISE_FACTORS, value):
+            out.append({"value": value, **r})
+    return out
+
+
+def readings_markdown(rows: list[dict]) -> str:
+    """The table of ``reading_rows``: period rate / accuracy / latency per behavior."""
+    behaviors = list(dict.fromkeys(r["behavior"] for r in rows))
+    lines = ["", "## The value recognition reads", "",
+             f"The paper's recognizer (`value_rise`) by the final observation learners of the "
+             f"`paper` rule, reading each value of `recognition.value`, on {NOISY_DEMOS} fresh "
+             "test demonstrations per behavior seen with the observer's noise times 1, 2 and 4; "
+             "means over seeds and demonstrations. Cells: period rate / accuracy / latency.", "",
+             "| value | noise | " + " | ".join(behaviors) + " |",
+             "|---|---|" + "---|" * len(behaviors)]
+    keyed: dict[tuple, dict] = {}
+    for r in rows:
+        keyed.setdefault((r["value"], r["noise"]), {})[r["behavior"]] = r
+    for (value, noise), per in keyed.items():
+        cells = [f"{_fmt(per[b]['period_rate'])} / {_fmt(per[b]['accuracy'])} / "
+                 f"{_fmt(per[b]['latency'], 1)} s" if b in per else "—" for b in behaviors]
+        lines.append(f"| `{value}` | x{noise:g} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
 
 
 IP_VARIANTS = {"as configured": {}, "beta x5": {"beta": 5.0}, "beta x25": {"beta": 25.0},
@@ -230,6 +265,10 @@ def run_baselines_report(ablation_file: str, out: Path, plots: bool = True) -> P
     paper = "paper" if "paper" in spec.variants else next(iter(spec.variants))
     recog = recognizer_rows(out / paper, methods) + noisy_rows(out / paper, methods)
     text = baselines_markdown(first.world.name, advantage, recog)
+    readings = reading_rows(out / paper)
+    if readings:
+        text += readings_markdown(readings)
+        atomic_write_text(out / "readings.csv", csv_text(list(readings[0]), readings))
     seen = inverse_planning_rows(out / paper) if "inverse_planning" in methods else []
     if seen:
         text += inverse_planning_markdown(seen, len(seen))
