@@ -80,6 +80,8 @@ investigation: $(STAMP)
 baselines: $(STAMP)
 	$(BIN)/repro ablate protocols/baselines/tabletop.yaml --out results/baselines/tabletop
 	$(BIN)/repro baselines protocols/baselines/tabletop.yaml --out results/baselines/tabletop
+	$(BIN)/repro mechanisms results/baselines/tabletop/paper --course
+	$(BIN)/repro mechanisms results/baselines/tabletop/implicit_imitation --course
 	$(BIN)/repro ablate protocols/baselines/soccer.yaml --out results/baselines/soccer
 	$(BIN)/repro baselines protocols/baselines/soccer.yaml --out results/baselines/soccer
 
