@@ -189,6 +189,50 @@ def versus_markdown(rows: list[dict], reference: str) -> str:
     return "\n".join(lines) + "\n"
 
 
+REACH_LEVEL = 0.8
+
+
+def reach_rows(out: Path, variants: Sequence[str], level: float = REACH_LEVEL) -> list[dict]:
+    """Per variant, condition, behavior and axis: the first evaluation point (episodes of
+    both kinds, or own episodes) at which the success rate averaged over seeds is at least
+    ``level``; ``None`` when the curve never gets there. How many episodes one learner saves
+    against another is the difference of two such points."""
+    out_rows = []
+    for name in variants:
+        rows = read_metrics(out / name / "metrics.csv")
+        for cond in dict.fromkeys(r["condition"] for r in rows):
+            for behavior in behaviors_of(rows):
+                mine = [r for r in rows if r["condition"] == cond and r["behavior"] == behavior]
+                for axis in ("episode", "own_episodes"):
+                    curve: dict[int, list[float]] = {}
+                    for r in mine:
+                        curve.setdefault(int(r[axis]), []).append(float(r["success_rate"]))
+                    first = next((x for x in sorted(curve) if np.mean(curve[x]) >= level), None)
+                    out_rows.append({"variant": name, "condition": cond, "behavior": behavior,
+                                     "axis": axis, "level": level, "first": first})
+    return out_rows
+
+
+def reach_markdown(rows: list[dict]) -> str:
+    """The table of ``reach_rows``."""
+    behaviors = list(dict.fromkeys(r["behavior"] for r in rows))
+    level = rows[0]["level"] if rows else REACH_LEVEL
+    lines = ["", f"## Episodes to {level:.0%} success", "",
+             f"Each cell: the first evaluation point at which the success rate, averaged over "
+             f"seeds, is at least {level:g}: episodes of both kinds, and (own) the learner's own "
+             "episodes; — where the curve never gets there.", "",
+             "| variant | condition | " + " | ".join(behaviors) + " |",
+             "|---|---|" + "---|" * len(behaviors)]
+    index = {(r["variant"], r["condition"], r["axis"], r["behavior"]): r for r in rows}
+    for (name, cond, axis) in dict.fromkeys((r["variant"], r["condition"], r["axis"])
+                                            for r in rows):
+        cells = ["—" if index[name, cond, axis, b]["first"] is None
+                 else str(index[name, cond, axis, b]["first"]) for b in behaviors]
+        tag = " (own)" if axis == "own_episodes" else ""
+        lines.append(f"| `{name}` | {cond}{tag} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
 def write_ablation(out: Path, variants: Mapping[str, Sequence[str]],
                    x_values: Mapping[str, float] | None = None, x_label: str | None = None,
                    compare_to: str | None = None) -> None:
@@ -208,6 +252,11 @@ def write_ablation(out: Path, variants: Mapping[str, Sequence[str]],
             ["variant", "condition", "behavior", "axis", "difference", "ci_low", "ci_high"],
             versus))
         text += versus_markdown(versus, compare_to)
+        reach = reach_rows(out, list(variants))
+        atomic_write_text(out / "reach.csv", csv_text(
+            ["variant", "condition", "behavior", "axis", "level", "first"],
+            [{**r, "first": "" if r["first"] is None else r["first"]} for r in reach]))
+        text += reach_markdown(reach)
     atomic_write_text(out / "ablation.md", text)
     with matplotlib.style.context(["default", STYLE]):
         for axis, suffix in (("episode", ""), ("own_episodes", "_own")):
