@@ -2,6 +2,8 @@
 
     .venv/bin/python benchmarks/profile_trial.py                    # soccer, 30 episodes
     .venv/bin/python benchmarks/profile_trial.py tabletop --episodes 15 --out /tmp/t.prof
+    .venv/bin/python benchmarks/profile_trial.py soccer --episodes 60 --condition self \
+        --set world.params.ball_actions=push --set evaluation.placements=63
 
 cProfile adds a fixed cost to every Python call: Python shares come out somewhat too high
 against the C physics. Shares are of the whole profiled time; the rows overlap nowhere but do
@@ -62,9 +64,11 @@ def main() -> None:
     ap.add_argument("--episodes", type=int, default=30)
     ap.add_argument("--condition", default="observation")
     ap.add_argument("--out", help="also save the raw profile here")
+    ap.add_argument("--set", dest="overrides", action="append", default=[],
+                    metavar="KEY=VALUE", help="a protocol override, as `repro run --set`")
     args = ap.parse_args()
     proto = load_protocol(ROOT / "protocols" / f"{args.world}.yaml",
-                          [f"episodes={args.episodes}"])
+                          [f"episodes={args.episodes}", *args.overrides])
     prof = cProfile.Profile()
     prof.enable()
     run_trial(proto, args.condition, 0)
