@@ -162,32 +162,36 @@ def versus_rows(out: Path, variants: Sequence[str], reference: str) -> list[dict
     return out_rows
 
 
-def versus_markdown(rows: list[dict], reference: str) -> str:
-    """The table of ``versus_rows``: a row per (variant, condition, axis), a column per
-    behavior."""
+def _condition_table(rows: list[dict], title: str, caption: str, cell) -> str:
+    """A Markdown table with a row per (variant, condition, axis) of ``rows`` and a column per
+    behavior; ``cell(row)`` writes one cell ("—" where a row is missing)."""
     behaviors = list(dict.fromkeys(r["behavior"] for r in rows))
-    lines = ["", f"## Against `{reference}` learning alone", "",
-             f"Each cell: AUC of the success-rate curve, the variant's condition minus "
-             f"`{reference}`'s self, mean over seeds with its 95% bootstrap interval (paired by "
-             "seed); (own): against own learning episodes. Bold: the interval excludes 0.", "",
+    lines = ["", f"## {title}", "", caption, "",
              "| variant | condition | " + " | ".join(behaviors) + " |",
              "|---|---|" + "---|" * len(behaviors)]
     index = {(r["variant"], r["condition"], r["axis"], r["behavior"]): r for r in rows}
     for (name, cond, axis) in dict.fromkeys((r["variant"], r["condition"], r["axis"])
                                             for r in rows):
-        cells = []
-        for b in behaviors:
-            r = index.get((name, cond, axis, b))
-            if r is None:
-                cells.append("—")
-                continue
-            text = f"{_fmt(r['difference'], 2)} [{_fmt(r['ci_low'], 2)}, {_fmt(r['ci_high'], 2)}]"
-            excl = r["ci_low"] > 0 or r["ci_high"] < 0
-            cells.append(f"**{text}**" if excl else text)
+        cells = [cell(index[name, cond, axis, b]) if (name, cond, axis, b) in index else "—"
+                 for b in behaviors]
         tag = " (own)" if axis == "own_episodes" else ""
         lines.append(f"| `{name}` | {cond}{tag} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 
+
+def versus_markdown(rows: list[dict], reference: str) -> str:
+    """The table of ``versus_rows``: a row per (variant, condition, axis), a column per
+    behavior."""
+
+    def cell(r: dict) -> str:
+        text = f"{_fmt(r['difference'], 2)} [{_fmt(r['ci_low'], 2)}, {_fmt(r['ci_high'], 2)}]"
+        return f"**{text}**" if r["ci_low"] > 0 or r["ci_high"] < 0 else text
+
+    return _condition_table(
+        rows, f"Against `{reference}` learning alone",
+        f"Each cell: AUC of the success-rate curve, the variant's condition minus `{reference}`'s "
+        "self, mean over seeds with its 95% bootstrap interval (paired by seed); (own): against "
+        "own learning episodes. Bold: the interval excludes 0.", cell)
 
 REACH_LEVEL = 0.8
 
@@ -215,23 +219,13 @@ def reach_rows(out: Path, variants: Sequence[str], level: float = REACH_LEVEL) -
 
 def reach_markdown(rows: list[dict]) -> str:
     """The table of ``reach_rows``."""
-    behaviors = list(dict.fromkeys(r["behavior"] for r in rows))
     level = rows[0]["level"] if rows else REACH_LEVEL
-    lines = ["", f"## Episodes to {level:.0%} success", "",
-             f"Each cell: the first evaluation point at which the success rate, averaged over "
-             f"seeds, is at least {level:g}: episodes of both kinds, and (own) the learner's own "
-             "episodes; — where the curve never gets there.", "",
-             "| variant | condition | " + " | ".join(behaviors) + " |",
-             "|---|---|" + "---|" * len(behaviors)]
-    index = {(r["variant"], r["condition"], r["axis"], r["behavior"]): r for r in rows}
-    for (name, cond, axis) in dict.fromkeys((r["variant"], r["condition"], r["axis"])
-                                            for r in rows):
-        cells = ["—" if index[name, cond, axis, b]["first"] is None
-                 else str(index[name, cond, axis, b]["first"]) for b in behaviors]
-        tag = " (own)" if axis == "own_episodes" else ""
-        lines.append(f"| `{name}` | {cond}{tag} | " + " | ".join(cells) + " |")
-    return "\n".join(lines) + "\n"
-
+    return _condition_table(
+        rows, f"Episodes to {level:.0%} success",
+        f"Each cell: the first evaluation point at which the success rate, averaged over seeds, "
+        f"is at least {level:g}: episodes of both kinds, and (own) the learner's own episodes; "
+        "— where the curve never gets there.",
+        lambda r: "—" if r["first"] is None else str(r["first"]))
 
 def write_ablation(out: Path, variants: Mapping[str, Sequence[str]],
                    x_values: Mapping[str, float] | None = None, x_label: str | None = None,
