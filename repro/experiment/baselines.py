@@ -164,10 +164,10 @@ def inverse_planning_rows(run_dir: Path, condition: str = "observation") -> list
             for m, values in zip(modules, evaluator.recognizer_measures(r, modules)):
                 acc.setdefault((m.name, k), []).append(values["period_rate"])
         for j, demo in evaluator.demos:
-            x = np.asarray(demo.state_vars, dtype=float)
-            goals = np.asarray(demo.goals, dtype=bool)
-            states = [m.project(x, goals[:, setup.goal_col[i]]) for i, m in enumerate(modules)]
-            for t in range(1, len(x)):
+            # each module's own projection of the demonstration, as recognition reads it
+            states = variants["as configured"].trace(
+                modules, demo.state_vars, demo.goals[:, setup.goal_col]).states
+            for t in range(1, len(states[j])):
                 lik = np.array([ip.likelihood(m, states[i][t - 1], states[i][t])
                                 for i, m in enumerate(modules)])
                 acc.setdefault((modules[j].name, "stay"), []).append(
