@@ -12,7 +12,8 @@ def test_evaluation_benchmark_reuses_every_unchanged_rollout():
 
 
 def test_report_names_every_measurement():
-    world = {"macro_step_us": 18.0, "physics_us": 6.0, "ratio": 3.0, "rollouts_per_s": 500}
+    world = {"macro_step_us": 18.0, "physics_us": 6.0, "ratio": 3.0, "rollouts_per_s": 500,
+             "evaluation_step_us": 13.5, "evaluation_ratio": 2.25}
     res = {
         "worlds": {"soccer": world, "tabletop": world},
         "evaluation": {"soccer": {"rollouts": 2520, "fresh_s": 7.0, "reused_s": 0.04,
@@ -23,6 +24,6 @@ def test_report_names_every_measurement():
         "workers": {"trials": 6, "one_worker_s": 60.0, "2_workers_s": 32.0, "speedup": 1.88},
     }
     text = format_report(res)
-    for words in ("ratio 3.00", "rollouts/s 500", "2520 rollouts", "dense/warm x41.7",
+    for words in ("ratio 3.00", "rollouts/s 500", "13.5 us  ratio 2.25", "2520 rollouts", "dense/warm x41.7",
                   "speed-up x1.88"):
         assert words in text, words

@@ -81,7 +81,21 @@ def test_sigkill_at_any_moment_then_rerun_gives_the_clean_bytes(protocol, clean,
     assert temporaries(out) == []
 
 
-def test_ctrl_c_stops_cleanly_and_says_how_to_resume(protocol, clean, tmp_path):
+@pytest.fixture(scope="module")
+def longer(tmp_path_factory):
+    """A protocol of 16 trials and its clean run: enough work left after the first trial that
+    the interrupt lands mid-run even on a loaded machine (6 fast trials could all finish
+    between the test seeing the first one and the signal arriving)."""
+    path = tmp_path_factory.mktemp("p") / "longer.yaml"
+    path.write_text(tiny_soccer(episodes=12, seeds=8, name="longer"))
+    out = tmp_path_factory.mktemp("clean") / "longer"
+    code, _, err = finish("run", path, "--out", out, "--jobs", 1, "--quiet", "--no-plots")
+    assert code == 0, err
+    return path, out
+
+
+def test_ctrl_c_stops_cleanly_and_says_how_to_resume(longer, tmp_path):
+    protocol, clean = longer
     out = tmp_path / "run"
     proc = repro("run", protocol, "--out", out, "--jobs", 1, "--quiet", "--no-plots")
     assert wait_for(lambda: len(list((out / "trials").glob("*.json"))) >= 1)

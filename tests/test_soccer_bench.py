@@ -9,12 +9,20 @@ from repro.bench.worlds import expert_record, world_benchmark
 
 def test_world_benchmark_reports_its_keys():
     row = world_benchmark("soccer", repeats=1, placements=2, steps=10)
-    for key in ("macro_step_us", "physics_us", "ratio", "rollouts_per_s"):
+    for key in ("macro_step_us", "physics_us", "ratio", "rollouts_per_s", "evaluation_step_us",
+                "evaluation_ratio"):
         assert row[key] > 0
     assert row["substeps"] == 6
     # one repeat: the ratio is the two times' quotient (a timing inequality would be flaky on
     # a shared machine, where a macro-step can come out cheaper than its physics)
     assert row["ratio"] == pytest.approx(row["macro_step_us"] / row["physics_us"])
+    assert row["evaluation_ratio"] == pytest.approx(row["evaluation_step_us"] / row["physics_us"])
+
+
+def test_world_benchmark_times_the_evaluation_step_through_the_fallback():
+    # the tabletop has no advance of its own: the benchmark goes through step
+    row = world_benchmark("tabletop", repeats=1, placements=2, steps=8)
+    assert row["evaluation_step_us"] > 0 and row["physics_us"] > 0
 
 
 def test_expert_success_on_a_thin_sample():

@@ -85,6 +85,8 @@ def format_report(res: dict) -> str:
         lines.append(f"  {w:9s} macro-step {r['macro_step_us']:7.1f} us  physics "
                      f"{r['physics_us']:7.1f} us  ratio {r['ratio']:.2f}  "
                      f"rollouts/s {r['rollouts_per_s']:.0f}")
+        lines.append(f"  {'':9s} evaluation macro-step (advance + state) "
+                     f"{r['evaluation_step_us']:7.1f} us  ratio {r['evaluation_ratio']:.2f}")
     lines.append("one evaluation point (every placement and behavior, untrained modules):")
     for w, r in res["evaluation"].items():
         lines.append(f"  {w:9s} {r['rollouts']} rollouts: fresh {r['fresh_s']:.2f} s, reused "

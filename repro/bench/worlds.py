@@ -18,7 +18,7 @@ from collections.abc import Sequence
 import numpy as np
 import pymunk
 
-from repro.worlds import fastpath, make_world
+from repro.worlds import advancer, fastpath, make_world, state_reader
 from repro.worlds.base import Episode, World
 from repro.worlds.expert import demonstrate
 
@@ -64,18 +64,24 @@ def _held_actions(rng: np.random.Generator, n_actions: int, steps: int) -> list[
     return out[:steps]
 
 
-def _side_by_side(world: World, placements, rng, steps: int) -> tuple[float, float]:
-    """Seconds spent in ``steps`` macro-steps and in the same number of bare physics
-    periods, alternating in the same spaces (each macro-step is followed by one bare period
-    of the scene it left, so both see the same contacts)."""
-    macro = bare = 0.0
+def _side_by_side(world: World, placements, rng, steps: int) -> tuple[float, float, float]:
+    """Seconds spent in ``steps`` macro-steps, in the same number of bare physics periods,
+    and in as many evaluation macro-steps (``advance`` toward the world's last behavior, then
+    ``state``: what a greedy rollout runs per period), alternating in the same spaces: each
+    macro-step is followed by one bare period of the scene it left, so all see the same
+    contacts. The two macro-steps drive twin episodes with the same actions; an evaluation
+    period that stops early at its goal is charged per substep run."""
+    macro = bare = evaluation = 0.0
     clock = time.perf_counter
+    goal = len(world.behaviors) - 1
     for placement in placements:
-        episode = world.new_episode(placement)
-        space = _space_of(episode)
+        episode, twin = world.new_episode(placement), world.new_episode(placement)
+        space, twin_space = _space_of(episode), _space_of(twin)
         dt, n = _substeps_of(episode, space)
+        _substeps_of(twin, twin_space)  # the same first period, so the twins stay equal
+        advance, state = advancer(twin), state_reader(world, twin)
         # The baseline steps the bare physics the cheapest way there is, as the worlds do.
-        step = fastpath.stepper(space)
+        step, twin_step = fastpath.stepper(space), fastpath.stepper(twin_space)
         for action in _held_actions(rng, len(world.actions), steps):
             t0 = clock()
             episode.step(action)
@@ -83,9 +89,18 @@ def _side_by_side(world: World, placements, rng, steps: int) -> tuple[float, flo
             for _ in range(n):
                 step(dt)
             t2 = clock()
+            before = twin.time
+            t3 = clock()
+            advance(action, goal)
+            state()
+            t4 = clock()
+            ran = max(1, round((twin.time - before) / dt))
+            for _ in range(n):
+                twin_step(dt)
             macro += t1 - t0
             bare += t2 - t1
-    return macro, bare
+            evaluation += (t4 - t3) * n / ran
+    return macro, bare, evaluation
 
 
 def world_benchmark(
@@ -98,9 +113,11 @@ def world_benchmark(
 ) -> dict:
     """Cost of world ``world_name`` on one core, median over ``repeats``.
 
-    Returns ``{"world", "macro_step_us", "physics_us", "ratio", "rollouts_per_s", "substeps",
-    "repeats"}``: microseconds per macro-step and per bare physics period (its substeps
-    alone), their ratio, and rollouts of ``steps`` control periods (default the world's
+    Returns ``{"world", "macro_step_us", "physics_us", "ratio", "evaluation_step_us",
+    "evaluation_ratio", "rollouts_per_s", "substeps", "repeats"}``: microseconds per
+    macro-step (``step``, every goal checked at every substep) and per bare physics period
+    (its substeps alone), their ratio, the same for the evaluation macro-step (``advance``
+    and ``state``, see ``_side_by_side``), and rollouts of ``steps`` control periods (default the world's
     ``episode_steps``, no early end) per second, each from a fresh episode; actions are random
     and held for 1 to 10 periods, as a learner's are."""
     world = make_world(world_name, params)
@@ -110,13 +127,16 @@ def world_benchmark(
     probe = world.new_episode(sample[0])
     _, substeps = _substeps_of(probe, _space_of(probe))
     _side_by_side(world, sample[:1], np.random.default_rng(seed), steps)  # warm-up
-    macro_us, physics_us, ratios, rates = [], [], [], []
+    macro_us, physics_us, ratios, rates, eval_us, eval_ratios = [], [], [], [], [], []
     for r in range(repeats):
-        macro, bare = _side_by_side(world, sample, np.random.default_rng([seed, r]), steps)
+        macro, bare, evaluation = _side_by_side(world, sample, np.random.default_rng([seed, r]),
+                                                steps)
         n = len(sample) * steps
         macro_us.append(macro / n * 1e6)
         physics_us.append(bare / n * 1e6)
         ratios.append(macro / bare)
+        eval_us.append(evaluation / n * 1e6)
+        eval_ratios.append(evaluation / bare)
         rng = np.random.default_rng([seed, r, 1])
         starts = [world.random_placement(rng) for _ in range(placements)]
         plans = [_held_actions(rng, len(world.actions), steps) for _ in starts]
@@ -131,6 +151,8 @@ def world_benchmark(
         "macro_step_us": statistics.median(macro_us),
         "physics_us": statistics.median(physics_us),
         "ratio": statistics.median(ratios),
+        "evaluation_step_us": statistics.median(eval_us),
+        "evaluation_ratio": statistics.median(eval_ratios),
         "rollouts_per_s": statistics.median(rates),
         "substeps": substeps,
         "repeats": repeats,

@@ -23,7 +23,7 @@ from repro.learning import Quantizer
 from repro.learning.learners import module_from_state
 from repro.learning.recognizers import Recognition
 from repro.schema import TIE_TOL
-from repro.worlds import World, make_world
+from repro.worlds import World, advancer, make_world, state_reader
 
 # A map over chunks, like the builtin ``map``: ``rollout_map(fn, chunks)`` returns (or yields)
 # ``fn(chunk)`` for every chunk, in order; where and in what order it runs them is its business.
@@ -125,22 +125,35 @@ def hold(world: World, module, col: int, episode, action: int, s_target: int,
 
 def greedy_rollout(world: World, module, col: int, policy: Callable[[int], int],
                    placement, steps: int, limit: int) -> Rollout:
-    """One greedy rollout of ``module`` from ``placement`` for at most ``steps`` periods."""
+    """One greedy rollout of ``module`` from ``placement`` for at most ``steps`` periods.
+
+    The same periods and decisions as ``hold`` would give, through the episode's
+    ``advance`` and ``state`` (``repro.worlds.advancer``, ``state_reader``): a greedy rollout
+    reads only its own goal's flag, so only that predicate is checked at the substeps."""
     episode = world.new_episode(placement, "learner")
-    frame = episode.frame()
-    x, flags = world.state_vars(frame), world.goals(frame)
+    advance, state = advancer(episode), state_reader(world, episode)
+    project = module.project_one
+    if world.goals(episode.frame())[col]:
+        return (), (), True
+    x = state()
     visited, actions, done = [], [], 0
-    ok = bool(flags[col])
-    while not ok and done < steps:
-        s = module.project(x, False)
+    while done < steps:
+        s = project(x)
         a = policy(s)
         visited.append(s)
         actions.append(a)
-        x, _, latched, periods = hold(world, module, col, episode, a, s, steps - done, limit,
-                                      goals_now=False)
+        budget = min(limit, steps - done)
+        periods = 0
+        while True:  # hold a until the module's state changes, its goal or the budget
+            hit = advance(a, col)
+            periods += 1
+            x = state()
+            if hit:
+                return tuple(visited), tuple(actions), True
+            if periods >= budget or project(x) != s:
+                break
         done += periods
-        ok = bool(latched[col])
-    return tuple(visited), tuple(actions), ok
+    return tuple(visited), tuple(actions), False
 
 
 @dataclass(frozen=True)

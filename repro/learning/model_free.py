@@ -109,6 +109,11 @@ class QLearningModule:
                                 where=self._r_n > 0)
         return self._R
 
+    def project_one(self, state_vars) -> int:
+        """This module's (non-goal) state of one full state-variable vector, a tuple or
+        (n_vars,) array of floats: ``project(state_vars, False)`` for one point, faster."""
+        return self.quantizer.index_at(state_vars, self.var_index)
+
     def project(self, state_vars, goal_flag) -> int | np.ndarray:
         """This module's state of full state-variable vectors: (n_vars,) -> int, (T, n_vars)
         with (T,) flags -> (T,) int64; ``goal`` where the flag holds."""

@@ -125,6 +125,11 @@ class BehaviorModule:
         return (self._src[:k].copy(), self._act[:k].copy(), self._dst[:k].copy(),
                 self._cnt[:k].copy())
 
+    def project_one(self, state_vars) -> int:
+        """This module's (non-goal) state of one full state-variable vector, a tuple or
+        (n_vars,) array of floats: ``project(state_vars, False)`` for one point, faster."""
+        return self.quantizer.index_at(state_vars, self.var_index)
+
     def project(self, state_vars, goal_flag) -> int | np.ndarray:
         """This module's state of full state-variable vectors.
 

@@ -39,6 +39,15 @@ class Quantizer:
             flat = flat * n + (0 if k < 0 else n - 1 if k >= n else k)
         return flat
 
+    def index_at(self, values, positions) -> int:
+        """``index_one`` of ``values[i]`` for i in ``positions`` (one per variable): the bin of
+        one point picked out of a longer vector, without building the picked list."""
+        flat = 0
+        for i, (lo, span, n) in zip(positions, self._scalar):
+            k = math.floor((values[i] - lo) / span * n)
+            flat = flat * n + (0 if k < 0 else n - 1 if k >= n else k)
+        return flat
+
     @property
     def n_vars(self) -> int:
         return len(self.bins)

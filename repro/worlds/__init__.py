@@ -11,7 +11,17 @@ from collections.abc import Mapping
 from typing import Any
 
 from repro.errors import ReproError
-from repro.worlds.base import Behavior, Command, Episode, Frame, Placement, Variable, World
+from repro.worlds.base import (
+    Behavior,
+    Command,
+    Episode,
+    Frame,
+    Placement,
+    Variable,
+    World,
+    advancer,
+    state_reader,
+)
 
 # The one list of worlds: name -> "module:Class". The protocol's choices, the CLI's choices and
 # the demonstration file's frame keys all derive from it (``register_world`` adds one, e.g. a
@@ -67,9 +77,11 @@ __all__ = [
     "Placement",
     "Variable",
     "World",
+    "advancer",
     "frame_keys",
     "make_world",
     "register_world",
+    "state_reader",
     "world_class",
     "world_names",
 ]

@@ -15,6 +15,7 @@ rollout, to a noisy observation and to a recorded demonstration file.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from collections.abc import Callable
 from typing import Protocol
 
 import numpy as np
@@ -76,7 +77,33 @@ class Episode(Protocol):
         ``stop_on`` (a behavior index) holds, the period ends at that substep.
 
         Returns a bool array of shape (n_behaviors,): which goal predicates held at any substep
-        of this period (latched)."""
+        of this period (latched).
+
+        An episode may also offer ``advance(action, goal) -> bool`` (``step`` with
+        ``stop_on=goal`` that checks only that predicate) and ``state() -> tuple`` (the state
+        variables now); ``advancer`` and ``state_reader`` fall back to ``step`` and ``frame``
+        where it does not."""
+
+
+def advancer(episode) -> Callable[[int | None, int], bool]:
+    """``advance(action, goal) -> bool`` for ``episode``: one control period as
+    ``episode.step(action, stop_on=goal)``, returning only whether ``goal``'s predicate held
+    at a substep. The episode's own ``advance`` where it has one (a world may check just that
+    predicate, with the same physics and the same stopping substep), else through ``step``."""
+    own = getattr(episode, "advance", None)
+    if own is not None:
+        return own
+    return lambda action, goal: bool(episode.step(action, stop_on=goal)[goal])
+
+
+def state_reader(world, episode) -> Callable[[], tuple[float, ...]]:
+    """``state() -> tuple`` of floats for ``episode``: ``world.state_vars(episode.frame())``
+    now, in ``world.variables`` order. The episode's own ``state`` where it has one (read in
+    place, no frame built), else through the frame."""
+    own = getattr(episode, "state", None)
+    if own is not None:
+        return own
+    return lambda: tuple(float(v) for v in world.state_vars(episode.frame()))
 
 
 class World(Protocol):

@@ -8,6 +8,8 @@ Each reaches under pymunk's public API for speed, and each is checked on a probe
 - ``velocity_setter(body)``, ``angle_setter(body)``: functions that set a (kinematic control)
   body's velocity or angle with the C setter pymunk's property calls, without the property and
   attribute-hook layers around it. Same C call, same doubles.
+- ``angle_view(body)``: the same for the body's angle (``cpBody.a``), read every control period
+  to keep a commanded heading near the body's.
 - ``position_view(body)``: a live memoryview of the body's two position doubles (Chipmunk's
   ``cpBody.p``, read in place at a fixed byte offset), several times cheaper than
   ``Body.position`` inside a substep loop; a reader of ``Body.position`` with the same interface
@@ -34,6 +36,8 @@ _probes: dict[str, bool] = {}  # fast path name -> its probe passed (run once, o
 # Bytes from the start of a cpBody to its position cpVect: two function pointers (velocity and
 # position integration), then the doubles m, m_inv, i, i_inv, cog.x, cog.y. Verified by the probe.
 _POSITION_OFFSET = 64
+# ... then the cpVects p, v and f, then the angle a. Verified by its own probe.
+_ANGLE_OFFSET = _POSITION_OFFSET + 48
 
 
 def enabled() -> bool:
@@ -123,6 +127,17 @@ def stepper(space: pymunk.Space) -> Callable[[float], None]:
     return step
 
 
+def settled_stepper(space: pymunk.Space) -> Callable[[float], None]:
+    """``step(dt)`` calling Chipmunk's step with no check at all, for a space that has been
+    stepped once through ``space.step`` or ``stepper`` and has had nothing added or removed
+    since (pymunk's pending lists are then empty and stay so without callbacks). ``space.step``
+    itself when the fast paths are off or the probe failed."""
+    if not (_enabled and _probe("direct step", _probe_step)):
+        return space.step
+    raw, handle, _ = _raw_step_parts(space)
+    return functools.partial(raw, handle)
+
+
 # ---- body velocity and angle set through the C setters ----------------------------------------
 
 def _probe_setters() -> None:
@@ -205,6 +220,47 @@ def position_view(body: pymunk.Body):
         return _PublicReading(body, "position")
     return _view(body)
 
+
+
+def _angle_view(body: pymunk.Body) -> memoryview:
+    from pymunk._chipmunk_cffi import ffi
+
+    raw = ffi.buffer(ffi.cast("char *", body._body) + _ANGLE_OFFSET, 8)
+    return memoryview(raw).cast("d")
+
+
+def _probe_angle() -> None:
+    space = pymunk.Space()
+    probe = pymunk.Body(1.0, 1.0)
+    probe.angle, probe.angular_velocity = 0.123456, -2.5
+    space.add(probe)
+    v = _angle_view(probe)
+    if v[0] != probe.angle:
+        raise AssertionError(f"bytes at offset {_ANGLE_OFFSET} are not the angle")
+    space.step(0.1)
+    if v[0] != probe.angle or v[0] == 0.123456:
+        raise AssertionError("the angle view does not follow the body")
+
+
+def angle_view(body: pymunk.Body):
+    """A live reading of ``body``'s angle (rad) as ``view[0]``: a memoryview of Chipmunk's
+    struct when the fast path is on and its probe passed, else a reader of ``Body.angle``;
+    the same double either way (keep ``body`` alive while it is used)."""
+    if not (_enabled and _probe("angle view", _probe_angle)):
+        return _PublicAngle(body)
+    return _angle_view(body)
+
+
+class _PublicAngle:
+    """``Body.angle`` read as ``reading[0]``, where the angle view is off."""
+
+    __slots__ = ("body",)
+
+    def __init__(self, body: pymunk.Body):
+        self.body = body
+
+    def __getitem__(self, i):
+        return (self.body.angle,)[i]
 
 
 def is_fast(view) -> bool:

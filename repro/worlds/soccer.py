@@ -559,10 +559,24 @@ class SoccerWorld:
     def _arc_free(self, bx, by, rho, phi, delta):
         """Whether the arc of radius ``rho`` round (bx, by) from angle ``phi`` turning by
         ``delta`` stays where a robot centre can be (sampled every 0.25 rad)."""
+        # A sample's x is fl(bx + fl(rho cos a)), and IEEE rounding is monotone, so every sample
+        # lies within [fl(bx - r), fl(bx + r)] for any r >= rho |cos a| (likewise y): where the
+        # circle's extent in x (or y) is inside the free box, no sample can leave it that way,
+        # and that coordinate is not computed. The same answer as testing every sample whole;
+        # the margin on rho only covers a libm whose cos or sin strays a few ulps past 1.
+        r = rho * 1.000001
+        x0, x1, y0, y1 = self._free
+        check_x = not (x0 <= bx - r and bx + r <= x1)
+        check_y = not (y0 <= by - r and by + r <= y1)
+        if not (check_x or check_y):
+            return True
         k = max(1, int(abs(delta) / 0.25))
+        cos, sin = math.cos, math.sin
         for i in range(1, k + 1):
             a = phi + delta * i / k
-            if not self._inside(bx + rho * math.cos(a), by + rho * math.sin(a)):
+            if check_x and not x0 <= bx + rho * cos(a) <= x1:
+                return False
+            if check_y and not y0 <= by + rho * sin(a) <= y1:
                 return False
         return True
 
@@ -744,6 +758,8 @@ class SoccerEpisode:
         space = geometry.new_space(p.collision_slop, p.solver_iterations)
         self.space = space
         self._stepper = fastpath.stepper(space)
+        # after the first period nothing is pending: no body is ever added to the space again
+        self._settled = fastpath.settled_stepper(space)
         e, f = p.elasticity, p.surface_friction
         self._build_walls(space, p)
         (ax, ay), (bx, by), (tx, ty) = ((float(x), float(y)) for x, y in points)
@@ -759,7 +775,14 @@ class SoccerEpisode:
         self.robot = self._drive.body  # the acting robot
         self.idle = self._idle_drive.body  # the robot standing still
         # live readings of the three positions (in place when the fast path is on)
-        self._views = tuple(fastpath.position_view(b) for b in (self.robot, self.ball, self.idle))
+        self._views = va, vb, vc = tuple(
+            fastpath.position_view(b) for b in (self.robot, self.ball, self.idle))
+        self._angle = fastpath.angle_view(self.robot)
+        # the distance predicates |q - p|^2 <= d2 of step's inlined checks, by behavior
+        self._near = {APPROACH_BALL: (va, vb, world._ball_d2),
+                      APPROACH_GOAL: (va, (world._gx, world._gy), world._goal_d2),
+                      APPROACH_TEAMMATE: (va, vc, world._mate_d2),
+                      PASS: (vb, vc, world._pass_d2)}
 
     @staticmethod
     def _build_walls(space, p):
@@ -789,29 +812,63 @@ class SoccerEpisode:
         return {"demonstrator": np.array(va, dtype=float), "ball": np.array(vb, dtype=float),
                 "teammate": np.array(vc, dtype=float)}
 
-    def step(self, action: int | Command | None, stop_on: int | None = None) -> np.ndarray:
-        """One control period (see ``repro.worlds.base.Episode.step``)."""
+    def _command(self, action: int | Command | None) -> None:
+        """Set the actor's drive for the period of ``action`` (its controller, computed once
+        from the positions at the start of the period)."""
         w = self.world
-        views = self._views
-        if views is not None:
-            va, vb, vc = views
-        robot, ball, idle = self.robot, self.ball, self.idle
         if action is None:
             self._drive.command(0.0, 0.0)
         elif isinstance(action, Command):  # a person's drive: heading kept, speed capped
             k = min(1.0, w.params.robot_speed / (math.hypot(action.vx, action.vy) or 1.0))
             self._drive.command(action.vx * k, action.vy * k)
         else:
-            if views is not None:
-                px, py = va
-                bx, by = vb
-                tx, ty = vc
-            else:  # pragma: no cover - public API fallback
-                (px, py), (bx, by), (tx, ty) = robot.position, ball.position, idle.position
+            (px, py), (bx, by), (tx, ty) = self._views
             vx, vy, heading = w._control(action, px, py, bx, by, tx, ty)
             # the gear turns the shorter way: keep the commanded angle near the body's
-            heading = robot.angle + _wrap(heading - robot.angle)
-            self._drive.command(vx, vy, heading)
+            angle = self._angle[0]
+            self._drive.command(vx, vy, angle + _wrap(heading - angle))
+
+    def state(self) -> tuple[float, ...]:
+        """The state variables now, the floats of ``world.state_vars(self.frame())`` as a
+        tuple (read in place, no frame built)."""
+        (px, py), (bx, by), (tx, ty) = self._views
+        return self.world._state_xy(px, py, bx, by, tx, ty)
+
+    def advance(self, action: int | Command | None, goal: int) -> bool:
+        """``step(action, stop_on=goal)`` checking only behavior ``goal``'s predicate: the same
+        physics, the same substep to stop at; returns whether that predicate held at a
+        substep of the period (the other flags are not computed)."""
+        self._command(action)
+        w = self.world
+        space_step, dt = self._settled if self._n else self._stepper, self.dt
+        n, hit = 0, False
+        if goal == SHOOT:
+            _, vb, _ = self._views
+            x0, x1, y0, y1 = w._box
+            for n in range(1, self.substeps + 1):  # noqa: B007 - n is the substeps run
+                space_step(dt)
+                bx, by = vb
+                if x0 < bx <= x1 and y0 <= by <= y1:
+                    hit = True
+                    break
+        else:
+            p, q, d2 = self._near[goal]
+            for n in range(1, self.substeps + 1):  # noqa: B007 - n is the substeps run
+                space_step(dt)
+                px, py = p
+                qx, qy = q
+                ex, ey = qx - px, qy - py
+                if ex * ex + ey * ey <= d2:
+                    hit = True
+                    break
+        self._n += n
+        return hit
+
+    def step(self, action: int | Command | None, stop_on: int | None = None) -> np.ndarray:
+        """One control period (see ``repro.worlds.base.Episode.step``)."""
+        w = self.world
+        self._command(action)
+        va, vb, vc = self._views
         # The goal predicates of SoccerWorld._goals_xy, inlined (they run every substep) and
         # kept as bits of one int: bit i is behavior i.
         ball_d2, goal_d2, mate_d2, pass_d2 = w._ball_d2, w._goal_d2, w._mate_d2, w._pass_d2
@@ -819,7 +876,7 @@ class SoccerEpisode:
         x0, x1, y0, y1 = w._box
         stop_bit = 0 if stop_on is None else 1 << stop_on
         flags = 0
-        space_step, dt = self._stepper, self.dt
+        space_step, dt = self._settled if self._n else self._stepper, self.dt
         n = 0
         for n in range(1, self.substeps + 1):  # noqa: B007 - n is the substeps run
             space_step(dt)

@@ -330,14 +330,18 @@ class TabletopWorld:
     def state_vars(self, frame: Frame) -> np.ndarray:
         """``(d_red, d_blue, d_magenta, d_cyan)`` of ``frame``, shape (4,), metres."""
         px, py = frame["palm"]
+        rx, ry = frame["red_box"]
+        bx, by = frame["blue_box"]
+        return np.array(self._state_xy(float(px), float(py), float(rx), float(ry), float(bx),
+                                       float(by)))
+
+    def _state_xy(self, px, py, rx, ry, bx, by) -> tuple[float, float, float, float]:
         (mx, my), (cx, cy) = self._areas
-        return np.array(
-            (
-                _box_dist(px, py, *frame["red_box"], self._h),
-                _box_dist(px, py, *frame["blue_box"], self._h),
-                math.hypot(px - mx, py - my),
-                math.hypot(px - cx, py - cy),
-            )
+        return (
+            _box_dist(px, py, rx, ry, self._h),
+            _box_dist(px, py, bx, by, self._h),
+            math.hypot(px - mx, py - my),
+            math.hypot(px - cx, py - cy),
         )
 
     def goals(self, frame: Frame) -> np.ndarray:
@@ -531,6 +535,9 @@ class TabletopEpisode:
         space = geometry.new_space(p.collision_slop, p.solver_iterations)
         self.space = self._space = space  # this rollout's own pymunk.Space
         self._stepper = fastpath.stepper(space)
+        # After the first period nothing is pending: no body or shape is added again, and the
+        # grasp joint is added and removed between steps, which pymunk does at once.
+        self._settled = fastpath.settled_stepper(space)
         w, d, t = p.table_width, p.table_depth, p.wall_thickness
         for a, b in (
             ((-t, -t), (w + t, -t)),
@@ -599,6 +606,12 @@ class TabletopEpisode:
             "blue_box": np.array(blue, dtype=float),
         }
 
+    def state(self) -> tuple[float, ...]:
+        """The state variables now, the floats of ``world.state_vars(self.frame())`` as a
+        tuple (read in place, no frame built)."""
+        (px, py), (rx, ry), (bx, by) = self._views
+        return self.world._state_xy(px, py, rx, ry, bx, by)
+
     @property
     def grasped(self) -> str | None:
         """The frame key of the grasped box, or ``None``."""
@@ -611,10 +624,10 @@ class TabletopEpisode:
         ``Command``: drive and grasp as it says); ends early at
         the physics step where behavior ``stop_on``'s goal holds. Returns the goal flags
         latched over the period, bool array of shape (4,)."""
-        red, blue = self._boxes
-        px, py = self._palm.position
-        rx, ry = r0 = red.position
-        bx, by = b0 = blue.position
+        palm_at, red_at, blue_at = self._views
+        px, py = palm_at
+        rx, ry = r0 = tuple(red_at)  # copies: the views follow the bodies
+        bx, by = b0 = tuple(blue_at)
         self._drive.control.position = self._target(action, px, py, rx, ry, bx, by)
         # Goal checks every physics step, for each box that can reach an area this period (a box
         # farther than box_speed_bound * period from both cannot; verified below).
@@ -626,8 +639,7 @@ class TabletopEpisode:
         watch_b = (abs(bx - mx) <= w and abs(by - my) <= w) or (
             abs(bx - cx) <= w and abs(by - cy) <= w
         )
-        space_step, dt, n = self._stepper, self._dt, self._substeps
-        _, red_at, blue_at = self._views
+        space_step, dt, n = self._settled if self._n else self._stepper, self._dt, self._substeps
         f0 = f1 = f2 = f3 = False
         g0 = g1 = g2 = g3 = False
         if not (watch_r or watch_b):
