@@ -141,34 +141,14 @@ COURSE_COLUMNS = ("condition", "seed", "episode", "own_episodes", "behavior",
 
 
 def successor_observation(module) -> tuple[float, float]:
-    """For a module planned by the paper's rule, weighing each successor entry ``(s, a, s')``
-    by ``P(s'|s,a)`` as its backup does, so that every visited pair counts once: (the mean
-    ``eta^n`` over the entries whose ``V^o(s')`` is positive, the share of the backed-up
-    probability where ``eta^n V^o(s')`` exceeds ``V(s')``, i.e. that the observed value
-    decides). Under implicit imitation (nan, the share of the states with an observed chain
-    where the confidence gate lets the mentor term set the value); (nan, nan) for another
-    rule or an empty model."""
-    terms = getattr(module.backup, "successor_terms", None)
-    if terms is None:
-        gate = getattr(module.backup, "gate", None)
-        if gate is None:
-            return float("nan"), float("nan")
-        # Implicit imitation: the share of the states with an observed chain whose value the
-        # mentor term sets (the confidence gate is open there; no eta^n in this rule).
-        mentored = np.unique(module.observed_chain[0])
-        mentored = mentored[mentored != module.goal]
-        if not len(mentored):
-            return float("nan"), float("nan")
-        return float("nan"), float(np.mean(gate(module)[mentored]))
-    t = terms(module)
-    p = t["prob"]
-    if not p.sum() > 0:
+    """Its backup's ``observation_share``: for the paper's rule (the mean ``eta^n`` over the
+    successor entries ``V^o`` covers, the probability share where the observed value decides
+    the backup), for implicit imitation (nan, the share of mentored states the confidence gate
+    opens); (nan, nan) for a module with no backup rule (a model-free learner's)."""
+    backup = getattr(module, "backup", None)
+    if backup is None:
         return float("nan"), float("nan")
-    covered = t["observed"] > 0
-    weight = (float(np.sum(p[covered] * t["eta_n"][covered]) / np.sum(p[covered]))
-              if covered.any() else float("nan"))
-    decided = float(np.sum(p[t["eta_n"] * t["observed"] > t["own"]]) / np.sum(p))
-    return weight, decided
+    return backup.observation_share(module)
 
 
 def learning_course(results_dir: str | os.PathLike, condition: str = "observation") -> list[dict]:

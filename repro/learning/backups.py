@@ -77,6 +77,22 @@ class PaperBackup:
         return {"prob": c["prob"], "eta_n": self._discount(module, dst, c["cnt"], c["pair_n"]),
                 "observed": module.observed_value[dst].astype(float), "own": module.V[dst]}
 
+    def observation_share(self, module) -> tuple[float, float]:
+        """What observation does in this module's next plan, weighing each successor entry by
+        ``P(s'|s,a)`` as the backup does (every visited pair counts once): (the mean ``eta^n``
+        over the entries whose ``V^o(s')`` is positive, the share of the backed-up probability
+        where ``eta^n V^o(s')`` exceeds ``V(s')``, i.e. where the observed value decides);
+        (nan, nan) for an empty model."""
+        t = self.successor_terms(module)
+        p = t["prob"]
+        if not p.sum() > 0:
+            return float("nan"), float("nan")
+        covered = t["observed"] > 0
+        weight = (float(np.sum(p[covered] * t["eta_n"][covered]) / np.sum(p[covered]))
+                  if covered.any() else float("nan"))
+        decided = float(np.sum(p[t["eta_n"] * t["observed"] > t["own"]]) / np.sum(p))
+        return weight, decided
+
     def plan(self, module, warm_start: bool = True) -> int:
         """Value iteration on ``V'`` over the visited pairs until no value moves by more than
         ``module.tol``; sets ``module.V``. Returns the number of sweeps."""
@@ -309,6 +325,16 @@ class ImplicitImitationBackup:
         """(n_states,) bool: where the mentor term passes the confidence test at the current
         ``V`` (for diagnostics and tests)."""
         return self._sweep(module, module.model_csr(), self._mentor_csr(module), module.V)[1]
+
+    def observation_share(self, module) -> tuple[float, float]:
+        """What observation does in this module's values: (nan, as this rule has no
+        ``eta^n``; the share of the states with an observed chain, the goal aside, where the
+        confidence gate lets the mentor term set the value); (nan, nan) with no chain."""
+        mentored = np.unique(module.observed_chain[0])
+        mentored = mentored[mentored != module.goal]
+        if not len(mentored):
+            return float("nan"), float("nan")
+        return float("nan"), float(np.mean(self.gate(module)[mentored]))
 
     def q_values(self, module, s: int) -> np.ndarray:
         """(A,) own ``Q_o(s, .)`` with the augmented ``V``; untried pairs by the module's
