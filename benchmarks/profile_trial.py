@@ -19,6 +19,7 @@ from pathlib import Path
 
 from repro.experiment.protocol import load_protocol
 from repro.experiment.trial import run_trial
+from repro.worlds import fastpath
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -36,24 +37,36 @@ def _in(file: str, *names: str):
 
 
 def breakdown(st: pstats.Stats) -> list[tuple[str, float]]:
-    """(part, seconds) rows of a profile of ``run_trial``."""
+    """(part, seconds) rows of a profile of ``run_trial``; the rows do not overlap."""
+    world = ("worlds/soccer.py", "worlds/tabletop.py")
+
+    def in_worlds(*names):
+        return lambda k: any(w in k[0] for w in world) and k[2] in names
+
     rows = [
         ("physics (Chipmunk's step and its wrapper)",
          _own(st, lambda k: "cpSpaceStep" in k[2]) + _own(st, _in("fastpath.py", "step"))
-         + _own(st, _in("geometry.py", "step")) + _own(st, _in("pymunk/space.py", "step"))),
+         + _own(st, _in("pymunk/space.py", "step"))),
         ("controllers", _cum(st, _in("worlds/soccer.py", "_control", "expert_action"))
          + _cum(st, _in("worlds/tabletop.py", "_target"))),
-        ("macro-step rest (goal checks, command, flags)",
-         _own(st, _in("worlds/soccer.py", "step")) + _own(st, _in("worlds/tabletop.py", "step"))
+        ("macro-step rest (substep loop, goal checks, command)",
+         _own(st, in_worlds("step", "advance", "_command"))
          + _cum(st, _in("geometry.py", "command"))),
-        ("state variables (frame, state_vars, project)",
-         _cum(st, _in("worlds/", "state_vars", "frame")) + _cum(st, _in("module.py", "project"))),
-        ("goal flags of frames (world.goals)", _cum(st, _in("worlds/", "goals"))),
-        ("building episodes", _cum(st, _in("worlds/", "new_episode"))),
-        ("planning", _cum(st, _in("module.py", "plan"))),
+        ("state variables (state, frame, state_vars, projection)",
+         _cum(st, in_worlds("state", "state_vars", "frame"))
+         + _cum(st, _in("module.py", "project", "project_one"))
+         + _cum(st, _in("model_free.py", "project", "project_one"))),
+        ("goal flags of frames (world.goals)", _cum(st, in_worlds("goals"))),
+        ("building episodes", _cum(st, in_worlds("new_episode"))),
+        ("learning updates (Learner.update, act, states)",
+         _own(st, _in("learning/learners.py", "update", "act", "states"))
+         + _cum(st, _in("learning/module.py", "record", "observe_reward"))),
+        ("planning", _cum(st, _in("learning/learners.py", "plan"))),
         ("recognition and observation",
-         _own(st, _in("recognition.py")) + _own(st, _in("observation.py"))),
-        ("evaluation bookkeeping (trial.py own time)", _own(st, _in("experiment/trial.py"))),
+         _own(st, _in("recognition.py")) + _own(st, _in("recognizers.py"))
+         + _own(st, _in("observation.py")) + _cum(st, _in("experiment/sources.py", "next"))),
+        ("evaluation and trial bookkeeping (own time)",
+         _own(st, _in("experiment/evaluation.py")) + _own(st, _in("experiment/trial.py"))),
     ]
     return rows
 
@@ -69,6 +82,10 @@ def main() -> None:
     args = ap.parse_args()
     proto = load_protocol(ROOT / "protocols" / f"{args.world}.yaml",
                           [f"episodes={args.episodes}", *args.overrides])
+    # A settled stepper is a functools.partial of the C function, which cProfile cannot see
+    # (its time would land in the substep loop): profile with the checked stepper instead,
+    # the same C call behind a closure that cProfile times as "physics".
+    fastpath.settled_stepper = fastpath.stepper
     prof = cProfile.Profile()
     prof.enable()
     run_trial(proto, args.condition, 0)
