@@ -39,3 +39,26 @@ def test_predict_by_hand():
 def test_a_trial_is_timed():
     seconds = scaling.trial_seconds(episodes=2, placements=2, behaviors=1)
     assert 0 < seconds < 60
+
+
+def test_predict_takes_the_measured_paper_trial_at_the_paper_sizes():
+    res = {
+        "axes": {
+            "episodes": {"sizes": [150], "seconds": [10.0], "exponent": 1.0},
+            "placements": {"sizes": [63], "seconds": [10.0], "exponent": 0.0},
+            "behaviors": {"sizes": [1], "seconds": [10.0], "exponent": 0.0},
+        },
+        "study": {"local": {"1": 100.0, "2": 50.0}},  # JSON keys, as a saved result has them
+        "study_trials": 4,
+        "paper_trial_s": 90.0,
+    }
+    p = scaling.predict(res)  # the paper's sizes, 100 seeds x 2 conditions on 20 workers
+    assert (p["trial_s"], p["trial_from"]) == (90.0, "measured")
+    assert p["trial_from_exponents_s"] == 20.0  # 10 s x (300 / 150)
+    # 200 trials on 20 workers: 10 waves of 90 s at efficiency 100 / (2 x 50) = 1
+    assert p["study_min"] == 15.0
+    # other sizes than the paper's: the measured trial does not apply
+    q = scaling.predict(res, episodes=600)
+    assert (q["trial_s"], q["trial_from"]) == (40.0, "exponents")
+    text = scaling.format_scaling(dict(res, base=dict(scaling.BASE)))
+    assert "paper-scale trial, measured: 90.0 s" in text and "(measured)" in text

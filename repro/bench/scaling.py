@@ -51,6 +51,15 @@ def trial_seconds(episodes: int, placements: int, behaviors: int) -> float:
     return time.perf_counter() - t0
 
 
+def paper_trial_seconds() -> float:
+    """Wall seconds of one trial of ``protocols/soccer.yaml`` as it stands (observation, seed
+    0: 300 episodes, 504 placements, 5 behaviors, 2 demonstrations), in this process."""
+    proto = load_protocol(PROTOCOLS / "soccer.yaml")
+    t0 = time.perf_counter()
+    run_trial(proto, "observation", 0)
+    return time.perf_counter() - t0
+
+
 def study_seconds(jobs: int, executor: str, seeds: int = 2) -> float:
     """Wall seconds of the base study (both conditions, ``seeds`` seeds) on ``jobs`` workers of
     ``executor`` (``local`` or ``dask-local``), start-up of the workers included."""
@@ -83,6 +92,8 @@ def scaling_benchmark(workers: tuple[int, ...] = (1, 2), log=None) -> dict:
             secs.append(cache[k])
         out["axes"][axis] = {"sizes": list(sizes), "seconds": [round(s, 2) for s in secs],
                              "exponent": round(growth_exponent(sizes, secs), 2)}
+    out["paper_trial_s"] = round(paper_trial_seconds(), 2)
+    say(f"paper-scale trial (protocols/soccer.yaml): {out['paper_trial_s']:.2f} s")
     for executor in ("local", "dask-local"):
         out["study"][executor] = {}
         for n in workers:
@@ -94,20 +105,30 @@ def scaling_benchmark(workers: tuple[int, ...] = (1, 2), log=None) -> dict:
 
 def predict(res: dict, episodes: int = 300, placements: int = 504, behaviors: int = 5,
             seeds: int = 100, conditions: int = 2, workers: int = 20) -> dict:
-    """Wall time of a study on ``workers`` workers, from ``res`` of ``scaling_benchmark``: the
-    base trial's time scaled along each axis by its exponent (the axes taken as independent
-    factors), trials spread evenly over workers with the measured 2-worker efficiency."""
+    """Wall time of a study on ``workers`` workers, from ``res`` of ``scaling_benchmark``:
+    trials spread evenly over workers (waves of ``workers`` trials) at the measured 2-worker
+    efficiency. The trial time is the measured paper-scale trial's where ``res`` has it and
+    the sizes are the paper's (``"trial_from": "measured"``); else the base trial's time
+    scaled along each axis by its exponent, the axes taken as independent factors
+    (``"exponents"``), which they are not (see benchmarks/README.md)."""
     t0 = res["axes"]["episodes"]["seconds"][0]  # the base trial
     t = t0
     for axis, size in (("episodes", episodes), ("placements", placements),
                        ("behaviors", behaviors)):
         t *= (size / BASE[axis]) ** res["axes"][axis]["exponent"]
+    from_exponents = t
+    paper = (episodes, placements, behaviors) == (300, 504, 5)
+    if paper and res.get("paper_trial_s"):
+        t, source = res["paper_trial_s"], "measured"
+    else:
+        source = "exponents"
     trials = seeds * conditions
     local = {int(n): t for n, t in res["study"]["local"].items()}  # JSON keys are strings
     efficiency = local[1] / (2 * local[2]) if 2 in local else 1.0
     waves = math.ceil(trials / workers)
-    return {"trial_s": round(t, 1), "trials": trials, "workers": workers,
-            "efficiency": round(efficiency, 2),
+    return {"trial_s": round(t, 1), "trial_from": source,
+            "trial_from_exponents_s": round(from_exponents, 1), "trials": trials,
+            "workers": workers, "efficiency": round(efficiency, 2),
             "study_min": round(waves * t / efficiency / 60, 1)}
 
 
@@ -123,7 +144,10 @@ def format_scaling(res: dict) -> str:
     for ex, r in res["study"].items():
         lines.append(f"  {ex:10s} " + ", ".join(f"{n} worker(s) {s:.1f} s" for n, s in r.items()))
     p = predict(res)
-    lines.append(f"predicted: paper-scale trial {p['trial_s']} s; {p['trials']} trials (100 "
-                 f"seeds) on {p['workers']} workers at efficiency {p['efficiency']}: "
-                 f"{p['study_min']} min")
+    if "paper_trial_s" in res:
+        lines.append(f"paper-scale trial, measured: {res['paper_trial_s']:.1f} s (the "
+                     f"exponents from the base predict {p['trial_from_exponents_s']} s)")
+    lines.append(f"predicted: paper-scale trial {p['trial_s']} s ({p['trial_from']}); "
+                 f"{p['trials']} trials (100 seeds) on {p['workers']} workers at efficiency "
+                 f"{p['efficiency']}: {p['study_min']} min")
     return "\n".join(lines) + "\n"
