@@ -135,10 +135,11 @@ def greedy_rollout(world: World, module, col: int, policy: Callable[[int], int],
     project = module.project_one
     if world.goals(episode.frame())[col]:
         return (), (), True
-    x = state()
     visited, actions, done = [], [], 0
+    s = None  # the module's state now, once known (a hold that ends on a change knows it)
     while done < steps:
-        s = project(x)
+        if s is None:
+            s = project(state())
         a = policy(s)
         visited.append(s)
         actions.append(a)
@@ -147,12 +148,16 @@ def greedy_rollout(world: World, module, col: int, policy: Callable[[int], int],
         while True:  # hold a until the module's state changes, its goal or the budget
             hit = advance(a, col)
             periods += 1
-            x = state()
             if hit:
                 return tuple(visited), tuple(actions), True
-            if periods >= budget or project(x) != s:
+            if periods >= budget:
+                s_next = None
+                break
+            s_next = project(state())
+            if s_next != s:
                 break
         done += periods
+        s = s_next
     return tuple(visited), tuple(actions), False
 
 
