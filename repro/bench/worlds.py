@@ -69,9 +69,12 @@ def _side_by_side(world: World, placements, rng, steps: int) -> tuple[float, flo
     and in as many evaluation macro-steps (``advance`` toward the world's last behavior, then
     ``state``: what a greedy rollout runs per period), alternating in the same spaces: each
     macro-step is followed by one bare period of the scene it left, so all see the same
-    contacts. The two macro-steps drive twin episodes with the same actions; an evaluation
-    period that stops early at its goal is charged per substep run."""
+    contacts. The two macro-steps drive twin episodes with the same actions. A rollout ends
+    where its goal first holds, so the evaluation macro-step is timed on the periods that do
+    not reach it (all six substeps run) and returned scaled to ``steps`` periods per
+    placement, like the other two."""
     macro = bare = evaluation = 0.0
+    whole = 0
     clock = time.perf_counter
     goal = len(world.behaviors) - 1
     for placement in placements:
@@ -89,18 +92,18 @@ def _side_by_side(world: World, placements, rng, steps: int) -> tuple[float, flo
             for _ in range(n):
                 step(dt)
             t2 = clock()
-            before = twin.time
             t3 = clock()
-            advance(action, goal)
+            hit = advance(action, goal)
             state()
             t4 = clock()
-            ran = max(1, round((twin.time - before) / dt))
             for _ in range(n):
                 twin_step(dt)
             macro += t1 - t0
             bare += t2 - t1
-            evaluation += (t4 - t3) * n / ran
-    return macro, bare, evaluation
+            if not hit:  # a rollout ends at its goal: only whole periods are its cost
+                evaluation += t4 - t3
+                whole += 1
+    return macro, bare, evaluation / max(1, whole) * (len(placements) * steps)
 
 
 def world_benchmark(
