@@ -117,8 +117,28 @@ def test_position_offset_reads_the_struct():
     body = pymunk.Body(2.0, 3.0)
     body.position, body.velocity = (0.25, 4.5), (1.0, -1.0)
     space.add(body)
-    view = fastpath._view(body)
+    view = fastpath._view(body, fastpath._POSITION_OFFSET, 2)
     for _ in range(5):
         space.step(0.05)
         assert tuple(view) == tuple(body.position)
     assert tuple(view) == pytest.approx((0.25 + 0.25, 4.5 - 0.25), abs=1e-12)
+
+
+def test_angle_view_reads_the_struct_and_falls_back_when_its_probe_fails(monkeypatch):
+    space = pymunk.Space()
+    body = pymunk.Body(2.0, 3.0)
+    body.angle, body.angular_velocity = 0.75, -1.5
+    space.add(body)
+    view = fastpath._view(body, fastpath._ANGLE_OFFSET, 1)
+    for _ in range(4):
+        space.step(0.05)
+        assert view[0] == body.angle  # what Chipmunk's own getter returns
+    assert view[0] == pytest.approx(0.75 - 4 * 0.05 * 1.5, abs=1e-12)
+    monkeypatch.setattr(fastpath, "_enabled", True)
+    monkeypatch.setattr(fastpath, "_probes", {})
+    monkeypatch.setattr(fastpath, "_ANGLE_OFFSET", fastpath._ANGLE_OFFSET + 8)  # the spin
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        reading = fastpath.angle_view(body)
+    assert any("angle view" in str(w.message) for w in caught)
+    assert not isinstance(reading, memoryview) and reading[0] == body.angle

@@ -171,25 +171,37 @@ def angle_setter(body: pymunk.Body) -> Callable[[float], None]:
 
 # ---- body positions read in place -----------------------------------------------------------
 
-def _view(body: pymunk.Body) -> memoryview:
+def _view(body: pymunk.Body, offset: int, doubles: int) -> memoryview:
     from pymunk._chipmunk_cffi import ffi
 
-    raw = ffi.buffer(ffi.cast("char *", body._body) + _POSITION_OFFSET, 16)
+    raw = ffi.buffer(ffi.cast("char *", body._body) + offset, 8 * doubles)
     return memoryview(raw).cast("d")
 
 
-def _probe_view() -> None:
+def _probe_reading(offset: int, attr: str, start, rate: str, speed) -> None:
+    """A body whose ``attr`` is set to ``start`` and changes at ``speed`` (attribute
+    ``rate``): the doubles at ``offset`` must read ``attr`` and follow it over one step."""
     space = pymunk.Space()
     probe = pymunk.Body(1.0, 1.0)
-    probe.position = (1.234567, -7.654321)
-    probe.velocity = (0.5, 0.25)
+    setattr(probe, attr, start)
+    setattr(probe, rate, speed)
     space.add(probe)
-    v = _view(probe)
-    if tuple(v) != tuple(probe.position):
-        raise AssertionError(f"bytes at offset {_POSITION_OFFSET} are not the position")
+    doubles = 2 if isinstance(start, tuple) else 1
+    v = _view(probe, offset, doubles)
+
+    def now() -> tuple:
+        value = getattr(probe, attr)
+        return tuple(value) if doubles == 2 else (value,)
+
+    if tuple(v) != now():
+        raise AssertionError(f"bytes at offset {offset} are not the body's {attr}")
     space.step(0.1)
-    if tuple(v) != tuple(probe.position) or tuple(v) == (1.234567, -7.654321):
-        raise AssertionError("the view does not follow the body")
+    if tuple(v) != now() or now() == (start if doubles == 2 else (start,)):
+        raise AssertionError(f"the {attr} view does not follow the body")
+
+
+def _probe_view() -> None:
+    _probe_reading(_POSITION_OFFSET, "position", (1.234567, -7.654321), "velocity", (0.5, 0.25))
 
 
 class _PublicReading:
@@ -218,28 +230,11 @@ def position_view(body: pymunk.Body):
     passed, else a reader of ``Body.position``: the same doubles either way."""
     if not (_enabled and _probe("position view", _probe_view)):
         return _PublicReading(body, "position")
-    return _view(body)
-
-
-
-def _angle_view(body: pymunk.Body) -> memoryview:
-    from pymunk._chipmunk_cffi import ffi
-
-    raw = ffi.buffer(ffi.cast("char *", body._body) + _ANGLE_OFFSET, 8)
-    return memoryview(raw).cast("d")
+    return _view(body, _POSITION_OFFSET, 2)
 
 
 def _probe_angle() -> None:
-    space = pymunk.Space()
-    probe = pymunk.Body(1.0, 1.0)
-    probe.angle, probe.angular_velocity = 0.123456, -2.5
-    space.add(probe)
-    v = _angle_view(probe)
-    if v[0] != probe.angle:
-        raise AssertionError(f"bytes at offset {_ANGLE_OFFSET} are not the angle")
-    space.step(0.1)
-    if v[0] != probe.angle or v[0] == 0.123456:
-        raise AssertionError("the angle view does not follow the body")
+    _probe_reading(_ANGLE_OFFSET, "angle", 0.123456, "angular_velocity", -2.5)
 
 
 def angle_view(body: pymunk.Body):
@@ -248,7 +243,7 @@ def angle_view(body: pymunk.Body):
     the same double either way (keep ``body`` alive while it is used)."""
     if not (_enabled and _probe("angle view", _probe_angle)):
         return _PublicAngle(body)
-    return _angle_view(body)
+    return _view(body, _ANGLE_OFFSET, 1)
 
 
 class _PublicAngle:
