@@ -19,8 +19,12 @@ def test_world_benchmark_reports_its_keys():
     assert row["evaluation_ratio"] == pytest.approx(row["evaluation_step_us"] / row["physics_us"])
 
 
-def test_world_benchmark_times_the_evaluation_step_through_the_fallback():
-    # the tabletop has no advance of its own: the benchmark goes through step
+def test_world_benchmark_times_the_evaluation_step_through_the_fallback(monkeypatch):
+    # an episode without advance and state of its own: the benchmark goes through step
+    from repro.worlds.tabletop import TabletopEpisode
+
+    monkeypatch.delattr(TabletopEpisode, "advance")
+    monkeypatch.delattr(TabletopEpisode, "state")
     row = world_benchmark("tabletop", repeats=1, placements=2, steps=8)
     assert row["evaluation_step_us"] > 0 and row["physics_us"] > 0
 

@@ -624,6 +624,19 @@ class TabletopEpisode:
         ``Command``: drive and grasp as it says); ends early at
         the physics step where behavior ``stop_on``'s goal holds. Returns the goal flags
         latched over the period, bool array of shape (4,)."""
+        return np.array(self._period(action, stop_on, True, True), dtype=bool)
+
+    def advance(self, action: int | Command | None, goal: int) -> bool:
+        """``step(action, stop_on=goal)`` checking at the substeps only the box of behavior
+        ``goal`` (red for 0 and 1, blue for 2 and 3): the same physics, the same substep to stop
+        at; returns whether ``goal``'s predicate held in the period."""
+        red = goal < 2
+        return self._period(action, goal, red, not red)[goal]
+
+    def _period(self, action, stop_on, check_red: bool, check_blue: bool):
+        """The period of ``step``, checking at the substeps the boxes asked for (of those that
+        can reach an area); returns the latched flags (f0, f1, f2, f3), those of a box not
+        asked for left False unless its end-of-period check sets them."""
         palm_at, red_at, blue_at = self._views
         px, py = palm_at
         rx, ry = r0 = tuple(red_at)  # copies: the views follow the bodies
@@ -642,7 +655,9 @@ class TabletopEpisode:
         space_step, dt, n = self._settled if self._n else self._stepper, self._dt, self._substeps
         f0 = f1 = f2 = f3 = False
         g0 = g1 = g2 = g3 = False
-        if not (watch_r or watch_b):
+        # a watched box not asked for is neither checked nor end-checked: its flags are unused
+        check_r, check_b = watch_r and check_red, watch_b and check_blue
+        if not (check_r or check_b):
             for _ in range(n):
                 space_step(dt)
             k = n
@@ -650,12 +665,12 @@ class TabletopEpisode:
             ha = self._ha
             for k in range(1, n + 1):  # noqa: B007 (k is the steps taken)
                 space_step(dt)
-                if watch_r:
+                if check_r:
                     rx, ry = red_at
                     g0 = abs(rx - mx) <= ha and abs(ry - my) <= ha
                     g1 = abs(rx - cx) <= ha and abs(ry - cy) <= ha
                     f0, f1 = f0 or g0, f1 or g1
-                if watch_b:
+                if check_b:
                     bx, by = blue_at
                     g2 = abs(bx - mx) <= ha and abs(by - my) <= ha
                     g3 = abs(bx - cx) <= ha and abs(by - cy) <= ha
@@ -681,7 +696,7 @@ class TabletopEpisode:
                     f0, f1 = f0 or in_m, f1 or in_c
                 else:
                     f2, f3 = f2 or in_m, f3 or in_c
-        return np.array((f0, f1, f2, f3), dtype=bool)
+        return f0, f1, f2, f3
 
     def _target(self, action, px, py, rx, ry, bx, by) -> tuple[float, float]:
         """Where the palm servos to during this period (clamped inside the table), given the
