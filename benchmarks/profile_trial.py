@@ -6,8 +6,10 @@
         --set world.params.ball_actions=push --set evaluation.placements=63
 
 cProfile adds a fixed cost to every Python call: Python shares come out somewhat too high
-against the C physics. Shares are of the whole profiled time; the rows overlap nowhere but do
-not cover everything (numpy and builtins called from the trial loop are left in "other").
+against the C physics. The last line gives the substeps the trial simulated and Chipmunk's own
+time for them: the bare physics, which no change around it can remove. Shares are of the
+whole profiled time; the rows overlap nowhere but do not cover everything (numpy and builtins
+called from the trial loop are left in "other").
 """
 
 from __future__ import annotations
@@ -97,6 +99,13 @@ def main() -> None:
     print(f"{'total (profiled)':50s} {total:8.2f} s")
     for name, sec in breakdown(st):
         print(f"{name:50s} {sec:8.2f} s {100 * sec / total:5.1f} %")
+    # The floor under any speed-up around the physics: Chipmunk's own time for the substeps
+    # this trial simulated (cProfile times the C function itself, with little overhead).
+    steps = [(v[0], v[2]) for k, v in st.stats.items() if "cpSpaceStep" in k[2]]
+    calls, seconds = sum(c for c, _ in steps), sum(t for _, t in steps)
+    if calls:
+        print(f"Chipmunk substeps: {calls} in {seconds:.2f} s of C, "
+              f"{1e6 * seconds / calls:.2f} us each (the trial's bare physics)")
 
 
 if __name__ == "__main__":
