@@ -24,6 +24,6 @@ def test_report_names_every_measurement():
         "workers": {"trials": 6, "one_worker_s": 60.0, "2_workers_s": 32.0, "speedup": 1.88},
     }
     text = format_report(res)
-    for words in ("ratio 3.00", "rollouts/s 500", "13.5 us  ratio 2.25", "2520 rollouts", "dense/warm x41.7",
-                  "speed-up x1.88"):
+    for words in ("ratio 3.00", "rollouts/s 500", "13.5 us  ratio 2.25", "2520 rollouts",
+                  "dense/warm x41.7", "speed-up x1.88"):
         assert words in text, words

@@ -120,9 +120,9 @@ def world_benchmark(
     "evaluation_ratio", "rollouts_per_s", "substeps", "repeats"}``: microseconds per
     macro-step (``step``, every goal checked at every substep) and per bare physics period
     (its substeps alone), their ratio, the same for the evaluation macro-step (``advance``
-    and ``state``, see ``_side_by_side``), and rollouts of ``steps`` control periods (default the world's
-    ``episode_steps``, no early end) per second, each from a fresh episode; actions are random
-    and held for 1 to 10 periods, as a learner's are."""
+    and ``state``, see ``_side_by_side``), and rollouts of ``steps`` control periods (default
+    the world's ``episode_steps``, no early end) per second, each from a fresh episode;
+    actions are random and held for 1 to 10 periods, as a learner's are."""
     world = make_world(world_name, params)
     steps = world.episode_steps if steps is None else steps
     every = world.evaluation_placements()

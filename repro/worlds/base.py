@@ -14,8 +14,8 @@ rollout, to a noisy observation and to a recorded demonstration file.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from collections.abc import Callable
+from dataclasses import dataclass
 from typing import Protocol
 
 import numpy as np
