@@ -518,8 +518,9 @@ def recognize(models, demos, as_json, method, value, gif):
                    "workers, and predict 100 seeds on 20 workers; takes about ten minutes.")
 def bench(as_json, quick, scaling):
     """Measure the cost of the study: each world's macro-step against its bare physics (also
-    the evaluation macro-step, which checks only the rollout's own goal), rollouts per second, one evaluation point, planning a full module (sparse against the dense
-    reference), and the speed-up of 2 workers over 1. Medians of repetitions; quote ratios."""
+    the evaluation macro-step, which checks only the rollout's own goal), rollouts per second,
+    one evaluation point, planning a full module (sparse against the dense reference), and the
+    speed-up of 2 workers over 1. Medians of repetitions; quote ratios."""
     if scaling:
         from repro.bench.scaling import format_scaling, scaling_benchmark
 
