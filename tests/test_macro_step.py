@@ -88,6 +88,13 @@ class _StepOnly:
         return self.inner.frame()
 
 
+class _StateAttribute(_StepOnly):
+    """An outside episode whose ``state`` is data, not the method ``state_reader`` wants."""
+
+    state = "running"
+    advance = 0
+
+
 def test_fallbacks_for_episodes_without_advance_or_state():
     world = make_world("soccer")
     placement = world.evaluation_placements()[40]
@@ -96,6 +103,8 @@ def test_fallbacks_for_episodes_without_advance_or_state():
     for action in (0, 0, 2, 2, 2, 1):
         assert adv(action, 3) == fast.advance(action, 3)
         assert st_() == fast.state()
+    other = _StateAttribute(world.new_episode(placement))
+    assert advancer(other)(0, 3) is False and len(state_reader(world, other)()) == 5
 
 
 def _sampled_arc_free(world, bx, by, rho, phi, delta):

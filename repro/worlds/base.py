@@ -91,7 +91,7 @@ def advancer(episode) -> Callable[[int | None, int], bool]:
     at a substep. The episode's own ``advance`` where it has one (a world may check just that
     predicate, with the same physics and the same stopping substep), else through ``step``."""
     own = getattr(episode, "advance", None)
-    if own is not None:
+    if callable(own):
         return own
     return lambda action, goal: bool(episode.step(action, stop_on=goal)[goal])
 
@@ -101,7 +101,7 @@ def state_reader(world, episode) -> Callable[[], tuple[float, ...]]:
     now, in ``world.variables`` order. The episode's own ``state`` where it has one (read in
     place, no frame built), else through the frame."""
     own = getattr(episode, "state", None)
-    if own is not None:
+    if callable(own):  # an attribute of that name that is not a method is not this
         return own
     return lambda: tuple(float(v) for v in world.state_vars(episode.frame()))
 
