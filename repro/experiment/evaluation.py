@@ -103,12 +103,13 @@ class GreedyPolicy:
 
 
 def hold(world: World, module, col: int, episode, action: int, s_target: int,
-         steps_left: int, limit: int, goals_now: bool = True):
+         steps_left: int, limit: int):
     """Run ``action`` for one control period, or (``limit`` > 1, ``until_change``) until
     ``module``'s state changes from ``s_target``, its goal (world column ``col``) holds,
     ``limit`` periods pass or ``steps_left`` run out. Returns (state vars (n_vars,), goal flags
-    now (n_behaviors,), goal flags latched during the hold (n_behaviors,), periods); the flags
-    now are ``None`` unless ``goals_now`` (a greedy rollout reads only the latched ones)."""
+    now (n_behaviors,), goal flags latched during the hold (n_behaviors,), periods). The
+    learning side's hold: every module learns from the period, so every flag is computed (a
+    greedy rollout reads only its own, through ``Episode.advance``)."""
     latched = np.zeros(len(world.behaviors), dtype=bool)
     periods = 0
     while True:
@@ -120,7 +121,7 @@ def hold(world: World, module, col: int, episode, action: int, s_target: int,
             break
         if module.project(x, False) != s_target:
             break
-    return x, world.goals(frame) if goals_now else None, latched, periods
+    return x, world.goals(frame), latched, periods
 
 
 def greedy_rollout(world: World, module, col: int, policy: Callable[[int], int],
