@@ -49,7 +49,8 @@ def breakdown(st: pstats.Stats) -> list[tuple[str, float]]:
         ("physics (Chipmunk's step and its wrapper)",
          _own(st, lambda k: "cpSpaceStep" in k[2]) + _own(st, _in("fastpath.py", "step"))
          + _own(st, _in("pymunk/space.py", "step"))),
-        ("controllers", _cum(st, _in("worlds/soccer.py", "_control", "expert_action"))
+        ("controllers", _cum(st, _in("worlds/soccer_control.py", "_control"))
+         + _cum(st, _in("worlds/soccer.py", "expert_action"))
          + _cum(st, _in("worlds/tabletop.py", "_target"))),
         ("macro-step rest (substep loop, goal checks, command)",
          _own(st, in_worlds("step", "advance", "_command"))
