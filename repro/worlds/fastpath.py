@@ -76,11 +76,15 @@ def _probe(name: str, check: Callable[[], None]) -> bool:
 # ---- Chipmunk's step, called directly -------------------------------------------------------
 
 def _raw_step_parts(space: pymunk.Space):
-    from pymunk._chipmunk import lib
+    from pymunk._chipmunk import ffi, lib
 
     pending = (space._bodies_to_check, space._add_later, space._remove_later,
                space._post_step_callbacks, space._removed_shapes)
-    return lib.cpSpaceStep, space._space, pending
+    # A non-owning copy of the pointer: pymunk's own handle frees the C space when its last
+    # reference goes, and a stepper holding it could outlive the Space object, whose bodies
+    # are freed with it: the C space would then be freed after its bodies (a crash in
+    # pymunk's spacefree). The episode that uses a stepper holds the Space.
+    return lib.cpSpaceStep, ffi.cast(ffi.typeof(space._space), space._space), pending
 
 
 def _probe_step() -> None:
