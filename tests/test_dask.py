@@ -152,3 +152,24 @@ def test_a_rollout_map_changes_no_result():
     for name, array in plain.models.items():
         assert split.models[name].dtype == array.dtype
         assert np.array_equal(split.models[name], array), name
+
+
+def test_the_local_clusters_workers_log_nothing_below_critical():
+    # An interrupted run stops the scheduler before its workers; their failed heartbeats,
+    # logged at ERROR with a traceback, once broke the one-line stop message.
+    import logging
+
+    from repro.experiment.executors import local_cluster
+
+    def levels():
+        return {name: logging.getLogger(name).getEffectiveLevel()
+                for name in ("distributed.worker", "distributed.core", "distributed.nanny")}
+
+    with local_cluster(2) as c, distributed.Client(c) as client:
+        seen = client.run(levels)
+        assert len(seen) == 2
+        assert all(v == logging.CRITICAL for worker in seen.values() for v in worker.values())
+        # A respawned worker (after a crash, Dask retries the trial there) is quiet too.
+        client.restart()
+        assert all(v == logging.CRITICAL
+                   for worker in client.run(levels).values() for v in worker.values())

@@ -5,6 +5,7 @@ need no shared filesystem."""
 from __future__ import annotations
 
 import contextlib
+import logging
 import os
 import queue
 import signal
@@ -221,6 +222,25 @@ def run_local(protocol: Protocol, keys: Sequence, jobs: int, on_result: OnResult
                     "the same command to resume")
 
 
+def local_cluster(jobs: int):
+    """A Dask ``LocalCluster`` of ``jobs`` single-threaded worker processes on 127.0.0.1
+    (dashboard on a free port) whose logs, in the driver and in every worker it spawns or
+    respawns, stay below CRITICAL. The run reports its own faults in one line; what the
+    cluster would add is its shutdown chatter: a worker whose scheduler was stopped by an
+    interrupt logs a failed heartbeat, with a traceback, at ERROR."""
+    import dask
+    from distributed import LocalCluster
+
+    # distributed sets its loggers' levels when a worker process imports it, from the
+    # environment it was spawned with; the nanny applies this before every spawn.
+    environ = {**dask.config.get("distributed.nanny.pre-spawn-environ", default={}),
+               "DASK_LOGGING__DISTRIBUTED": "critical"}
+    with dask.config.set({"distributed.nanny.pre-spawn-environ": environ}):
+        return LocalCluster(n_workers=jobs, threads_per_worker=1, processes=True,
+                            host="127.0.0.1", dashboard_address="127.0.0.1:0",
+                            silence_logs=logging.CRITICAL)
+
+
 def run_dask(protocol: Protocol, keys: Sequence, on_result: OnResult, on_progress: OnProgress,
              scheduler: str | None = None, jobs: int = 1, per_trial: dict | None = None) -> None:
     """Run trials on a Dask cluster: the one at ``scheduler`` (``tcp://HOST:PORT``), or, with
@@ -230,7 +250,7 @@ def run_dask(protocol: Protocol, keys: Sequence, on_result: OnResult, on_progres
     worker threads, each trial splits its evaluation rollouts into one task per thread, so the
     whole cluster works (results are the same bytes either way)."""
     try:
-        from distributed import Client, LocalCluster, as_completed
+        from distributed import Client, as_completed
     except ImportError:
         raise ReproError("the dask executors need the optional extra: pip install "
                          "'repro[dask]'") from None
@@ -238,9 +258,7 @@ def run_dask(protocol: Protocol, keys: Sequence, on_result: OnResult, on_progres
     cluster = None
     try:
         if scheduler is None:
-            cluster = LocalCluster(n_workers=jobs, threads_per_worker=1, processes=True,
-                                   host="127.0.0.1", dashboard_address="127.0.0.1:0",
-                                   silence_logs=40)
+            cluster = local_cluster(jobs)
             client = Client(cluster)
         else:
             client = Client(scheduler, timeout=CONNECT_TIMEOUT)
