@@ -6,8 +6,9 @@ STAMP  := $(VENV)/.installed
 
 .PHONY: venv test lint demo reproduce ablations investigation baselines model-free bench clean
 
-# The venv is rebuilt when missing or when pyproject.toml changed since the last install.
-$(STAMP): pyproject.toml
+# The venv is rebuilt when missing or when pyproject.toml, setup.py or the one C file (the
+# compiled soccer period, built into the source tree by the editable install) changed.
+$(STAMP): pyproject.toml setup.py repro/worlds/_soccer_period.c
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -e '.[test,dask,gym,play]'

@@ -10,6 +10,9 @@ Each reaches under pymunk's public API for speed, and each is checked on a probe
   attribute-hook layers around it. Same C call, same doubles.
 - ``angle_view(body)``: the same for the body's angle (``cpBody.a``), read every control period
   to keep a commanded heading near the body's.
+- ``chipmunk_handles(space, bodies)``: the C addresses compiled code needs to drive a space
+  itself (the space, the bodies, Chipmunk's step and setters, the probed struct offsets),
+  available only where every fast path above is on and passed its probe.
 - ``position_view(body)``: a live memoryview of the body's two position doubles (Chipmunk's
   ``cpBody.p``, read in place at a fixed byte offset), several times cheaper than
   ``Body.position`` inside a substep loop; a reader of ``Body.position`` with the same interface
@@ -27,6 +30,7 @@ import functools
 import os
 import warnings
 from collections.abc import Callable
+from dataclasses import dataclass
 
 import pymunk
 
@@ -61,8 +65,9 @@ def _warn_once(name: str, why: str) -> None:
     )
 
 
-def _probe(name: str, check: Callable[[], None]) -> bool:
-    """Run ``check`` once per process for fast path ``name``; any exception means it failed."""
+def probe(name: str, check: Callable[[], None]) -> bool:
+    """Run ``check`` once per process for fast path ``name``; any exception means it failed
+    (warned once on stderr). Worlds use it for fast paths of their own."""
     if name not in _probes:
         try:
             check()
@@ -113,7 +118,7 @@ def stepper(space: pymunk.Space) -> Callable[[float], None]:
     callbacks that never change inside a step: Chipmunk's step called directly while nothing
     is pending, the public method whenever anything is (e.g. a body added since the last step).
     ``space.step`` itself when the fast paths are off or the probe failed."""
-    if not (_enabled and _probe("direct step", _probe_step)):
+    if not (_enabled and probe("direct step", _probe_step)):
         return space.step
     try:
         raw, handle, pending = _raw_step_parts(space)
@@ -136,7 +141,7 @@ def settled_stepper(space: pymunk.Space) -> Callable[[float], None]:
     stepped once through ``space.step`` or ``stepper`` and has had nothing added or removed
     since (pymunk's pending lists are then empty and stay so without callbacks). ``space.step``
     itself when the fast paths are off or the probe failed."""
-    if not (_enabled and _probe("direct step", _probe_step)):
+    if not (_enabled and probe("direct step", _probe_step)):
         return space.step
     raw, handle, _ = _raw_step_parts(space)
     return functools.partial(raw, handle)
@@ -157,7 +162,7 @@ def _probe_setters() -> None:
 def velocity_setter(body: pymunk.Body) -> Callable[[tuple[float, float]], None]:
     """A function ``set((vx, vy))`` (m/s) doing what ``body.velocity = (vx, vy)`` does (keep
     ``body`` alive while it is used)."""
-    if not (_enabled and _probe("C setters", _probe_setters)):
+    if not (_enabled and probe("C setters", _probe_setters)):
         return functools.partial(setattr, body, "velocity")
     from pymunk._chipmunk import lib
 
@@ -166,7 +171,7 @@ def velocity_setter(body: pymunk.Body) -> Callable[[tuple[float, float]], None]:
 
 def angle_setter(body: pymunk.Body) -> Callable[[float], None]:
     """A function ``set(angle)`` (rad) doing what ``body.angle = angle`` does."""
-    if not (_enabled and _probe("C setters", _probe_setters)):
+    if not (_enabled and probe("C setters", _probe_setters)):
         return functools.partial(setattr, body, "angle")
     from pymunk._chipmunk import lib
 
@@ -232,7 +237,7 @@ def position_view(body: pymunk.Body):
     the space steps (unpack it, index it or pass it to ``np.array``; keep ``body`` alive while
     it is used). A memoryview of Chipmunk's struct when the fast path is on and its probe
     passed, else a reader of ``Body.position``: the same doubles either way."""
-    if not (_enabled and _probe("position view", _probe_view)):
+    if not (_enabled and probe("position view", _probe_view)):
         return _PublicReading(body, "position")
     return _view(body, _POSITION_OFFSET, 2)
 
@@ -245,7 +250,7 @@ def angle_view(body: pymunk.Body):
     """A live reading of ``body``'s angle (rad) as ``view[0]``: a memoryview of Chipmunk's
     struct when the fast path is on and its probe passed, else a reader of ``Body.angle``;
     the same double either way (keep ``body`` alive while it is used)."""
-    if not (_enabled and _probe("angle view", _probe_angle)):
+    if not (_enabled and probe("angle view", _probe_angle)):
         return _PublicAngle(body)
     return _view(body, _ANGLE_OFFSET, 1)
 
@@ -265,3 +270,44 @@ class _PublicAngle:
 def is_fast(view) -> bool:
     """Whether ``view`` (from ``position_view``) reads the struct in place."""
     return isinstance(view, memoryview)
+
+
+# ---- addresses for compiled code ------------------------------------------------------------
+
+@dataclass(frozen=True)
+class ChipmunkHandles:
+    """C addresses (ints) for compiled code that steps a space and drives its bodies:
+    ``space`` (a ``cpSpace *``), ``bodies`` (``cpBody *``, in the order asked), the functions
+    ``step`` (``cpSpaceStep(space, dt)``), ``set_velocity`` (``cpBodySetVelocity(body,
+    cpVect)``) and ``set_angle`` (``cpBodySetAngle(body, double)``), and the byte offsets of a
+    body's position (two doubles) and angle (one) inside ``cpBody``. Valid while the space and
+    bodies live; the direct step is only for a space already stepped once (see
+    ``settled_stepper``)."""
+
+    space: int
+    bodies: tuple[int, ...]
+    step: int
+    set_velocity: int
+    set_angle: int
+    position_offset: int
+    angle_offset: int
+
+
+def chipmunk_handles(space: pymunk.Space, bodies) -> ChipmunkHandles | None:
+    """The ``ChipmunkHandles`` of ``space`` and ``bodies`` (pymunk bodies of that space), or
+    None where the fast paths are off or any of those the handles stand on (direct step, C
+    setters, position and angle views) failed its probe."""
+    if not (_enabled and probe("direct step", _probe_step) and probe("C setters", _probe_setters)
+            and probe("position view", _probe_view) and probe("angle view", _probe_angle)):
+        return None
+    from pymunk._chipmunk import ffi, lib
+
+    def address(cdata) -> int:
+        return int(ffi.cast("uintptr_t", cdata))
+
+    return ChipmunkHandles(
+        space=address(space._space), bodies=tuple(address(b._body) for b in bodies),
+        step=address(ffi.addressof(lib, "cpSpaceStep")),
+        set_velocity=address(ffi.addressof(lib, "cpBodySetVelocity")),
+        set_angle=address(ffi.addressof(lib, "cpBodySetAngle")),
+        position_offset=_POSITION_OFFSET, angle_offset=_ANGLE_OFFSET)

@@ -21,6 +21,7 @@ from repro.worlds.soccer_control import (  # noqa: F401 - the actions are part o
     SoccerControllers,
     _angle_between,
     _wrap,
+    compiled_period,
 )
 
 BEHAVIORS = (
@@ -529,6 +530,8 @@ class SoccerEpisode:
         self._views = va, vb, vc = tuple(
             fastpath.position_view(b) for b in (self.robot, self.ball, self.idle))
         self._angle = fastpath.angle_view(self.robot)
+        self._compiled = compiled_period(world, space, self.robot, self.ball, self.idle,
+                                         self._drive.control)
         # the distance predicates |q - p|^2 <= d2 of step's inlined checks, by behavior
         self._near = {APPROACH_BALL: (va, vb, world._ball_d2),
                       APPROACH_GOAL: (va, (world._gx, world._gy), world._goal_d2),
@@ -572,6 +575,8 @@ class SoccerEpisode:
         elif isinstance(action, Command):  # a person's drive: heading kept, speed capped
             k = min(1.0, w.params.robot_speed / (math.hypot(action.vx, action.vy) or 1.0))
             self._drive.command(action.vx * k, action.vy * k)
+        elif self._compiled is not None:
+            self._compiled.command(action)
         else:
             (px, py), (bx, by), (tx, ty) = self._views
             vx, vy, heading = w._control(action, px, py, bx, by, tx, ty)
@@ -582,6 +587,8 @@ class SoccerEpisode:
     def state(self) -> tuple[float, ...]:
         """The state variables now, the floats of ``world.state_vars(self.frame())`` as a
         tuple (read in place, no frame built)."""
+        if self._compiled is not None:
+            return self._compiled.state()
         (px, py), (bx, by), (tx, ty) = self._views
         return self.world._state_xy(px, py, bx, by, tx, ty)
 
@@ -589,6 +596,10 @@ class SoccerEpisode:
         """``step(action, stop_on=goal)`` checking only behavior ``goal``'s predicate: the same
         physics, the same substep to stop at; returns whether that predicate held at a
         substep of the period (the other flags are not computed)."""
+        if self._n and self._compiled is not None and not isinstance(action, Command):
+            hit, n = self._compiled.advance(action, goal)
+            self._n += n
+            return hit
         self._command(action)
         w = self.world
         space_step, dt = self._settled if self._n else self._stepper, self.dt

@@ -8,9 +8,16 @@ positioning reading of the ball actions)."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
+from repro.worlds import fastpath
 from repro.worlds.base import Frame
+
+try:  # built by the install where a C compiler is at hand (setup.py); else Python alone
+    from repro.worlds import _soccer_period
+except ImportError:  # pragma: no cover - the tests require the build
+    _soccer_period = None
 
 ACTIONS = ("to_goal", "to_teammate", "ball_to_goal", "ball_to_teammate")
 TO_GOAL, TO_TEAMMATE, BALL_TO_GOAL, BALL_TO_TEAMMATE = range(4)
@@ -273,3 +280,73 @@ class SoccerControllers:
             raise ValueError(f"no action {action!r} in soccer (0..{len(ACTIONS) - 1} or None)")
         vx, vy = self._push(px, py, bx, by, gx, gy, tx, ty)
         return vx, vy, math.atan2(hy - py, hx - px)
+
+
+# ---- the same period in C ------------------------------------------------------------------
+
+def period_constants(world) -> tuple[float, ...]:
+    """The numbers ``repro/worlds/_soccer_period.c`` reads, in its ``C_*`` order: the
+    parameters the controllers use, the goal point, the free box, the goal box, the squared
+    goal distances and the substep length (m, m/s, s, rad)."""
+    p = world.params
+    numbers = (p.robot_radius, p.ball_radius, p.approach_gap, p.wall_margin, p.field_length,
+               p.field_width, p.robot_speed, world.control_period, p.avoid_gap, p.avoid_range,
+               p.push_tolerance, p.orbit_gap, p.lateral_gain, *p.shoot_target, world._gx,
+               world._gy, *world._free, *world._box, world._ball_d2, world._goal_d2,
+               world._mate_d2, world._pass_d2, world.dt)
+    return tuple(float(v) for v in numbers)
+
+
+def compiled_controllers(world):
+    """The C controllers of ``world`` alone (``.control(action, px, py, bx, by, tx, ty,
+    angle) -> (vx, vy, commanded angle)``, no episode), or None where the module is not
+    built."""
+    if _soccer_period is None:
+        return None
+    return _soccer_period.Period(period_constants(world), world.substeps, world._position,
+                                 (0,) * 8, 0, 0, None)
+
+
+def _probe_compiled(world) -> None:
+    """The C controllers against the Python ones (the reference) on seeded random scenes
+    all over the field, every action, both ball readings: the same doubles, or the compiled
+    period is not used (a compiler that fused or reordered float operations, say)."""
+    import numpy as np
+
+    rng = np.random.default_rng(20261217)
+    p = world.params
+    for position in (False, True):
+        twin = type(world)(dataclasses.replace(
+            p, ball_actions="position" if position else "push"))
+        c = compiled_controllers(twin)
+        for _ in range(300):
+            px, bx, tx = rng.uniform(-0.1, p.field_length + 0.1, 3)
+            py, by, ty = rng.uniform(-0.1, p.field_width + 0.1, 3)
+            if rng.random() < 0.3:  # the ball at the robot: the push and orbit branches
+                bx, by = px + rng.normal(0, 0.15), py + rng.normal(0, 0.15)
+            angle = rng.uniform(-7.0, 7.0)
+            for a in range(len(ACTIONS)):
+                vx, vy, heading = twin._control(a, px, py, bx, by, tx, ty)
+                want = (vx, vy, angle + _wrap(heading - angle))
+                got = c.control(a, px, py, bx, by, tx, ty, angle)
+                if got != want:
+                    raise AssertionError(f"action {a} at {(px, py, bx, by, tx, ty)}: C gives "
+                                         f"{got}, Python {want}")
+
+
+def compiled_period(world, space, robot, ball, idle, control):
+    """The C period of one soccer episode (``command(action)``, ``advance(action, goal) ->
+    (hit, substeps)``, ``state()``: ``SoccerEpisode``'s, the same doubles) driving ``space``:
+    the acting ``robot``, the ``ball``, the ``idle`` robot and the acting drive's kinematic
+    ``control`` body. None where the module is not built, a fast path it stands on is off,
+    or its probe failed: the episode then runs its Python code."""
+    if _soccer_period is None or not fastpath.probe("compiled soccer period",
+                                                    lambda: _probe_compiled(world)):
+        return None
+    h = fastpath.chipmunk_handles(space, (robot, ball, idle, control))
+    if h is None:
+        return None
+    return _soccer_period.Period(period_constants(world), world.substeps, world._position,
+                                 (h.space, *h.bodies, h.step, h.set_velocity, h.set_angle),
+                                 h.position_offset, h.angle_offset,
+                                 (space, robot, ball, idle, control))

@@ -1,0 +1,199 @@
+"""The soccer period in C (repro/worlds/_soccer_period.c) changes speed only (issue 17).
+
+The Python controllers and episode are the reference: the C controllers must give their
+doubles on any scene (hypothesis, and the degenerate scenes each branch guards against), and
+a C-driven episode must run the physics, stop at the substeps and read the state of an
+episode driven through pymunk's public API with every fast path off, bit for bit. `make`
+builds the module; a missing build fails here rather than passing slowly."""
+
+from __future__ import annotations
+
+import math
+import warnings
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from repro.worlds import fastpath, soccer_control
+from repro.worlds.soccer import ACTIONS, SoccerParams, SoccerWorld, _wrap
+from repro.worlds.soccer_control import compiled_controllers
+
+READINGS = ("push", "position")
+
+
+def test_make_builds_the_compiled_period_and_episodes_use_it():
+    world = SoccerWorld()
+    assert compiled_controllers(world) is not None, (
+        "repro/worlds/_soccer_period.c is not built: run `make` (pip install -e .)")
+    assert world.new_episode(world.evaluation_placements()[0])._compiled is not None
+
+
+def _python(world, action, px, py, bx, by, tx, ty, angle):
+    vx, vy, heading = world._control(action, px, py, bx, by, tx, ty)
+    return vx, vy, angle + _wrap(heading - angle)
+
+
+def _world(reading):
+    return SoccerWorld(SoccerParams(ball_actions=reading))
+
+
+coord_x = st.floats(-0.3, SoccerParams().field_length + 0.3)
+coord_y = st.floats(-0.3, SoccerParams().field_width + 0.3)
+
+
+@settings(max_examples=400, deadline=None)
+@given(st.sampled_from(READINGS), coord_x, coord_y, coord_x, coord_y, coord_x, coord_y,
+       st.floats(-20.0, 20.0), st.floats(-0.3, 0.3), st.floats(-0.3, 0.3), st.booleans())
+def test_the_c_controllers_give_the_python_doubles(reading, px, py, bx, by, tx, ty, angle,
+                                                    jx, jy, ball_at_robot):
+    world = _world(reading)
+    c = compiled_controllers(world)
+    if ball_at_robot:  # the push, orbit and staging branches need the ball near the robot
+        bx, by = px + jx, py + jy
+    for a in range(len(ACTIONS)):
+        assert c.control(a, px, py, bx, by, tx, ty, angle) == \
+            _python(world, a, px, py, bx, by, tx, ty, angle)
+
+
+@pytest.mark.parametrize("reading", READINGS)
+def test_the_c_controllers_agree_on_degenerate_scenes(reading):
+    world = _world(reading)
+    c = compiled_controllers(world)
+    p = world.params
+    x0, x1, y0, y1 = world._free
+    gx, gy = p.goal_point
+    hx, hy = p.shoot_target
+    scenes = [
+        (1.0, 1.0, 1.0, 1.0, 2.0, 2.0),  # the ball under the robot
+        (1.0, 1.0, 2.0, 2.0, 2.0, 2.0),  # the ball on the teammate (the push target)
+        (2.0, 2.0, 1.0, 1.0, 2.0, 2.0),  # the robot on the teammate
+        (gx, gy, 3.0, 2.0, 1.0, 1.0),  # the robot on the goal point
+        (1.0, 1.0, hx, hy, 2.0, 2.0),  # the ball on the shoot target
+        (x0, y0, x0, y0 + 0.3, x1, y1),  # on the free box's corner and edges
+        (x1, y1, x1, y1 - 0.25, x0, y0),
+        (0.0, 0.0, 0.0, 0.0, 0.0, 0.0),  # everything in one point, outside the free box
+        (1.0, 1.0, 1.0 + 1e-12, 1.0, 3.0, 1.0),
+    ]
+    for scene in scenes:
+        for angle in (0.0, math.pi, -math.pi, 7.0, -0.0):
+            for a in range(len(ACTIONS)):
+                assert c.control(a, *scene, angle) == _python(world, a, *scene, angle), \
+                    (a, scene, angle)
+
+
+@given(st.floats(allow_nan=False, allow_infinity=False, width=64))
+def test_the_c_wrap_is_pythons_float_remainder(a):
+    from repro.worlds import _soccer_period
+
+    assert math.copysign(1.0, _soccer_period.wrap(a)) == math.copysign(1.0, _wrap(a))
+    assert _soccer_period.wrap(a) == _wrap(a)
+
+
+def _positions(episode):
+    return tuple(tuple(float(c) for c in v) for v in episode.frame().values())
+
+
+def _episodes(world, placement):
+    """The same placement twice: driven in C, and through pymunk's public API in Python."""
+    fast = world.new_episode(placement)
+    fastpath.set_enabled(False)
+    try:
+        slow = world.new_episode(placement)
+    finally:
+        fastpath.set_enabled(True)
+    assert fast._compiled is not None and slow._compiled is None
+    return fast, slow
+
+
+@pytest.mark.parametrize("reading", READINGS)
+def test_a_c_episode_runs_the_physics_of_the_python_one(reading):
+    world = _world(reading)
+    places = world.evaluation_placements()
+    rng = np.random.default_rng(17)
+    stops = [0] * len(world.behaviors)
+    # mostly the action that reaches each goal (approach_ball, approach_goal,
+    # approach_teammate, shoot, pass), so that every goal's check stops some periods
+    towards = (2, 0, 1, 2, 3)
+    for goal in range(len(world.behaviors)):
+        for k in rng.choice(len(places), size=6, replace=False):
+            fast, slow = _episodes(world, places[int(k)])
+            for _ in range(70):
+                u = rng.random()
+                action = (None if u < 0.05 else towards[goal] if u < 0.8
+                          else int(rng.integers(len(ACTIONS))))
+                hit = fast.advance(action, goal)
+                assert hit == slow.advance(action, goal)
+                assert fast.time == slow.time
+                assert _positions(fast) == _positions(slow)
+                assert fast.state() == slow.state()
+                if hit:
+                    stops[goal] += 1
+                    break
+            # learning's step drives through the C command too
+            action = int(rng.integers(len(ACTIONS)))
+            assert (fast.step(action) == slow.step(action)).all()
+            assert _positions(fast) == _positions(slow)
+    assert all(stops), stops
+
+
+@pytest.mark.parametrize("reading", READINGS)
+def test_the_c_controllers_agree_where_the_orbit_meets_a_wall(reading):
+    # The orbit round the ball is sampled for leaving the free box; a ball near a wall with
+    # the robot on its far side is where a sample's place decides which way the robot turns.
+    world = _world(reading)
+    c = compiled_controllers(world)
+    p = world.params
+    x0, x1, y0, y1 = world._free
+    rng = np.random.default_rng(5)
+    for _ in range(4000):
+        wall = rng.integers(4)
+        along_x, along_y = rng.uniform(x0, x1), rng.uniform(y0, y1)
+        inset = rng.uniform(-0.05, 0.45)
+        bx, by = ((x0 + inset, along_y), (x1 - inset, along_y),
+                  (along_x, y0 + inset), (along_x, y1 - inset))[wall]
+        r, a = rng.uniform(0.1, 0.7), rng.uniform(-math.pi, math.pi)
+        px, py = bx + r * math.cos(a), by + r * math.sin(a)
+        tx, ty = rng.uniform(0.0, p.field_length), rng.uniform(0.0, p.field_width)
+        for action in (2, 3):
+            assert c.control(action, px, py, bx, by, tx, ty, 0.5) == \
+                _python(world, action, px, py, bx, by, tx, ty, 0.5)
+
+
+def test_numpy_integers_are_actions_and_bad_actions_or_goals_are_refused():
+    world = SoccerWorld()
+    place = world.evaluation_placements()[3]
+    fast, slow = _episodes(world, place)
+    fast.step(0), slow.step(0)  # past the first period: advance runs in C from here
+    assert fast.advance(np.int64(2), np.int64(3)) == slow.advance(2, 3)
+    assert _positions(fast) == _positions(slow)
+    for bad in (4, -1, 99):
+        with pytest.raises(ValueError, match="no action"):
+            fast.advance(bad, 0)
+    with pytest.raises(ValueError, match="no goal"):
+        fast.advance(0, 5)
+    with pytest.raises(TypeError):
+        fast.advance("ball_to_goal", 0)
+    with pytest.raises(RuntimeError, match="no episode"):
+        compiled_controllers(world).state()
+
+
+def test_a_failed_probe_leaves_the_python_period_in_use(monkeypatch):
+    def broken(world):
+        raise AssertionError("C gives other doubles")
+
+    world = SoccerWorld()
+    place = world.evaluation_placements()[8]
+    reference = world.new_episode(place)  # in C
+    monkeypatch.setattr(fastpath, "_probes", {})
+    monkeypatch.setattr(soccer_control, "_probe_compiled", broken)
+    with pytest.warns(RuntimeWarning, match="compiled soccer period"):
+        episode = world.new_episode(place)
+    assert episode._compiled is None
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # warned once per process, not per episode
+        assert world.new_episode(place)._compiled is None
+    for action in (2, 2, 3, 0, None, 1):
+        assert episode.advance(action, 3) == reference.advance(action, 3)
+    assert _positions(episode) == _positions(reference)
