@@ -123,8 +123,13 @@ def test_a_c_episode_runs_the_physics_of_the_python_one(reading):
                 u = rng.random()
                 action = (None if u < 0.05 else towards[goal] if u < 0.8
                           else int(rng.integers(len(ACTIONS))))
-                hit = fast.advance(action, goal)
-                assert hit == slow.advance(action, goal)
+                if rng.random() < 0.5:  # evaluation's period, or learning's
+                    hit = fast.advance(action, goal)
+                    assert hit == slow.advance(action, goal)
+                else:
+                    flags = fast.step(action, stop_on=goal)
+                    assert (flags == slow.step(action, stop_on=goal)).all()
+                    hit = bool(flags[goal])
                 assert fast.time == slow.time
                 assert _positions(fast) == _positions(slow)
                 assert fast.state() == slow.state()
@@ -173,6 +178,9 @@ def test_numpy_integers_are_actions_and_bad_actions_or_goals_are_refused():
             fast.advance(bad, 0)
     with pytest.raises(ValueError, match="no goal"):
         fast.advance(0, 5)
+    for bad in (5, -1):
+        with pytest.raises(ValueError, match="no goal"):
+            fast.step(0, stop_on=bad)
     with pytest.raises(TypeError):
         fast.advance("ball_to_goal", 0)
     with pytest.raises(RuntimeError, match="no episode"):

@@ -87,6 +87,10 @@ def format_report(res: dict) -> str:
                      f"rollouts/s {r['rollouts_per_s']:.0f}")
         lines.append(f"  {'':9s} evaluation macro-step (advance + state) "
                      f"{r['evaluation_step_us']:7.1f} us  ratio {r['evaluation_ratio']:.2f}")
+        if r.get("physics_c_us") is not None:
+            lines.append(f"  {'':9s} against the substeps stepped from C "
+                         f"{r['physics_c_us']:7.1f} us: macro-step ratio {r['ratio_c']:.2f}, "
+                         f"evaluation ratio {r['evaluation_ratio_c']:.2f}")
     lines.append("one evaluation point (every placement and behavior, untrained modules):")
     for w, r in res["evaluation"].items():
         lines.append(f"  {w:9s} {r['rollouts']} rollouts: fresh {r['fresh_s']:.2f} s, reused "

@@ -72,8 +72,9 @@ def _side_by_side(world: World, placements, rng, steps: int) -> tuple[float, flo
     contacts. The two macro-steps drive twin episodes with the same actions. A rollout ends
     where its goal first holds, so the evaluation macro-step is timed on the periods that do
     not reach it (all six substeps run) and returned scaled to ``steps`` periods per
-    placement, like the other two."""
-    macro = bare = evaluation = 0.0
+    placement, like the other two. Fourth, where ``fastpath.c_stepper`` is available, the
+    seconds of one more bare period per macro-step stepped from C (else None)."""
+    macro = bare = bare_c = evaluation = 0.0
     whole = 0
     clock = time.perf_counter
     goal = len(world.behaviors) - 1
@@ -85,6 +86,7 @@ def _side_by_side(world: World, placements, rng, steps: int) -> tuple[float, flo
         advance, state = advancer(twin), state_reader(world, twin)
         # The baseline steps the bare physics the cheapest way there is, as the worlds do.
         step, twin_step = fastpath.stepper(space), fastpath.stepper(twin_space)
+        in_c, twin_in_c = fastpath.c_stepper(space), fastpath.c_stepper(twin_space)
         for action in _held_actions(rng, len(world.actions), steps):
             t0 = clock()
             episode.step(action)
@@ -98,12 +100,20 @@ def _side_by_side(world: World, placements, rng, steps: int) -> tuple[float, flo
             t4 = clock()
             for _ in range(n):
                 twin_step(dt)
+            t5 = clock()
+            if in_c is not None:  # one more bare period each, stepped from C
+                in_c(dt, n)
+                t6 = clock()
+                twin_in_c(dt, n)
+                bare_c += t6 - t5
             macro += t1 - t0
             bare += t2 - t1
             if not hit:  # a rollout ends at its goal: only whole periods are its cost
                 evaluation += t4 - t3
                 whole += 1
-    return macro, bare, evaluation / max(1, whole) * (len(placements) * steps)
+    return (macro, bare, evaluation / max(1, whole) * (len(placements) * steps),
+            bare_c or None)
+
 
 
 def world_benchmark(
@@ -122,7 +132,13 @@ def world_benchmark(
     (its substeps alone), their ratio, the same for the evaluation macro-step (``advance``
     and ``state``, see ``_side_by_side``), and rollouts of ``steps`` control periods (default
     the world's ``episode_steps``, no early end) per second, each from a fresh episode;
-    actions are random and held for 1 to 10 periods, as a learner's are."""
+    actions are random and held for 1 to 10 periods, as a learner's are.
+
+    Also ``"physics_c_us"``, ``"ratio_c"``, ``"evaluation_ratio_c"``: the bare period with
+    its substeps called from C (``fastpath.c_stepper``: no Python between them, the true
+    floor) and both macro-steps against it; None where the compiled module is not built.
+    The Python-stepped baseline costs a call per substep that a period run in C does not
+    pay, so against it a compiled period can come out below 1."""
     world = make_world(world_name, params)
     steps = world.episode_steps if steps is None else steps
     every = world.evaluation_placements()
@@ -131,10 +147,15 @@ def world_benchmark(
     _, substeps = _substeps_of(probe, _space_of(probe))
     _side_by_side(world, sample[:1], np.random.default_rng(seed), steps)  # warm-up
     macro_us, physics_us, ratios, rates, eval_us, eval_ratios = [], [], [], [], [], []
+    floor_us, floor_ratios, floor_eval_ratios = [], [], []
     for r in range(repeats):
-        macro, bare, evaluation = _side_by_side(world, sample, np.random.default_rng([seed, r]),
-                                                steps)
+        macro, bare, evaluation, bare_c = _side_by_side(
+            world, sample, np.random.default_rng([seed, r]), steps)
         n = len(sample) * steps
+        if bare_c is not None:
+            floor_us.append(bare_c / n * 1e6)
+            floor_ratios.append(macro / bare_c)
+            floor_eval_ratios.append(evaluation / bare_c)
         macro_us.append(macro / n * 1e6)
         physics_us.append(bare / n * 1e6)
         ratios.append(macro / bare)
@@ -157,6 +178,10 @@ def world_benchmark(
         "evaluation_step_us": statistics.median(eval_us),
         "evaluation_ratio": statistics.median(eval_ratios),
         "rollouts_per_s": statistics.median(rates),
+        "physics_c_us": statistics.median(floor_us) if floor_us else None,
+        "ratio_c": statistics.median(floor_ratios) if floor_ratios else None,
+        "evaluation_ratio_c": statistics.median(floor_eval_ratios) if floor_eval_ratios
+        else None,
         "substeps": substeps,
         "repeats": repeats,
     }

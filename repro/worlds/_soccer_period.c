@@ -522,6 +522,61 @@ static PyObject *Period_advance(Period *s, PyObject *const *args, Py_ssize_t nar
     return Py_BuildValue("(Oi)", hit ? Py_True : Py_False, n);
 }
 
+/* SoccerEpisode.step's substep loop: every goal predicate at every substep, as bits of one
+ * int (bit i is behavior i), stopping at a substep where bit stop_on holds (-1: none). */
+static PyObject *Period_step(Period *s, PyObject *const *args, Py_ssize_t nargs)
+{
+    if (nargs != 2) {
+        PyErr_SetString(PyExc_TypeError, "step(action, stop_on) takes two arguments");
+        return NULL;
+    }
+    long action, stop_on = -1;
+    if (args[1] != Py_None) {
+        stop_on = PyLong_AsLong(args[1]);
+        if (stop_on == -1 && PyErr_Occurred())
+            return NULL;
+    }
+    if ((stop_on < 0 && args[1] != Py_None) || stop_on >= N_GOALS) {
+        PyErr_Format(PyExc_ValueError, "no goal %ld in soccer (0..%d)", stop_on, N_GOALS - 1);
+        return NULL;
+    }
+    if (action_of(args[0], &action) < 0 || command(s, action) < 0)
+        return NULL;
+    const double *c = s->c, dt = c[C_DT];
+    const double *pa = at(s->robot, s->pos_offset), *pb = at(s->ball, s->pos_offset),
+                 *pc = at(s->idle, s->pos_offset);
+    long stop_bit = stop_on < 0 ? 0 : 1L << stop_on, flags = 0;
+    int n;
+    for (n = 1; n <= s->substeps; n++) {
+        s->step(s->space, dt);
+        double px = pa[0], py = pa[1], bx = pb[0], by = pb[1], tx = pc[0], ty = pc[1];
+        long f = 0;
+        double ex = bx - px, ey = by - py;
+        if (ex * ex + ey * ey <= c[C_BALL_D2])
+            f = 1;
+        ex = c[C_GOAL_X] - px;
+        ey = c[C_GOAL_Y] - py;
+        if (ex * ex + ey * ey <= c[C_GOAL_D2])
+            f |= 2;
+        ex = tx - px;
+        ey = ty - py;
+        if (ex * ex + ey * ey <= c[C_MATE_D2])
+            f |= 4;
+        if (c[C_BOX_X0] < bx && bx <= c[C_BOX_X1] && c[C_BOX_Y0] <= by && by <= c[C_BOX_Y1])
+            f |= 8;
+        ex = tx - bx;
+        ey = ty - by;
+        if (ex * ex + ey * ey <= c[C_PASS_D2])
+            f |= 16;
+        flags |= f;
+        if (f & stop_bit)
+            break;
+    }
+    if (n > s->substeps)
+        n = s->substeps;
+    return Py_BuildValue("(li)", flags, n);
+}
+
 static PyObject *Period_state(Period *s, PyObject *Py_UNUSED(ignored))
 {
     const double *c = s->c;
@@ -624,6 +679,11 @@ static PyMethodDef Period_methods[] = {
     {"advance", (PyCFunction)(void (*)(void))Period_advance, METH_FASTCALL,
      "advance(action, goal) -> (hit, substeps): command, then step until goal's predicate "
      "holds or the period ends; SoccerEpisode.advance for a space stepped before."},
+    {"step", (PyCFunction)(void (*)(void))Period_step, METH_FASTCALL,
+     "step(action, stop_on) -> (flags, substeps): command, then step the period, every "
+     "goal predicate checked at every substep (bit i of flags: behavior i held at one), "
+     "stopping where stop_on's holds (None: never); SoccerEpisode.step for a space stepped "
+     "before."},
     {"state", (PyCFunction)Period_state, METH_NOARGS,
      "state() -> (d_b, d_g, d_r, theta_bg, theta_br) now; SoccerEpisode.state."},
     {NULL, NULL, 0, NULL},
@@ -650,8 +710,32 @@ static PyObject *module_wrap(PyObject *m, PyObject *arg)
     return PyFloat_FromDouble(wrap(a));
 }
 
+static PyObject *module_steps(PyObject *m, PyObject *args)
+{
+    PyObject *space_obj, *step_obj;
+    double dt;
+    int n;
+    if (!PyArg_ParseTuple(args, "OOdi", &space_obj, &step_obj, &dt, &n))
+        return NULL;
+    void *space = PyLong_AsVoidPtr(space_obj);
+    space_step_fn step = (space_step_fn)PyLong_AsVoidPtr(step_obj);
+    if (PyErr_Occurred())
+        return NULL;
+    if (!space || !step) {
+        PyErr_SetString(PyExc_ValueError, "steps needs a space and cpSpaceStep's address");
+        return NULL;
+    }
+    for (int i = 0; i < n; i++)
+        step(space, dt);
+    Py_RETURN_NONE;
+}
+
 static PyMethodDef module_methods[] = {
     {"wrap", module_wrap, METH_O, "wrap(a): the angle a wrapped to [-pi, pi), as _wrap."},
+    {"steps", module_steps, METH_VARARGS,
+     "steps(space, step, dt, n): call cpSpaceStep (address step) on the cpSpace at address "
+     "space n times with dt seconds, no Python between substeps: the bare physics floor a "
+     "benchmark compares against (fastpath.chipmunk_handles gives both addresses)."},
     {NULL, NULL, 0, NULL},
 };
 

@@ -12,7 +12,8 @@ Each reaches under pymunk's public API for speed, and each is checked on a probe
   to keep a commanded heading near the body's.
 - ``chipmunk_handles(space, bodies)``: the C addresses compiled code needs to drive a space
   itself (the space, the bodies, Chipmunk's step and setters, the probed struct offsets),
-  available only where every fast path above is on and passed its probe.
+  available only where every fast path above is on and passed its probe; ``c_stepper(space)``
+  steps a space from C with them (the bare physics floor benchmarks measure).
 - ``position_view(body)``: a live memoryview of the body's two position doubles (Chipmunk's
   ``cpBody.p``, read in place at a fixed byte offset), several times cheaper than
   ``Body.position`` inside a substep loop; a reader of ``Body.position`` with the same interface
@@ -311,3 +312,18 @@ def chipmunk_handles(space: pymunk.Space, bodies) -> ChipmunkHandles | None:
         set_velocity=address(ffi.addressof(lib, "cpBodySetVelocity")),
         set_angle=address(ffi.addressof(lib, "cpBodySetAngle")),
         position_offset=_POSITION_OFFSET, angle_offset=_ANGLE_OFFSET)
+
+
+def c_stepper(space: pymunk.Space) -> Callable[[float, int], None] | None:
+    """``run(dt, n)``: ``n`` substeps of ``dt`` seconds of ``space`` (stepped once before),
+    called from C with no Python between them: the floor of the bare physics that a
+    benchmark compares a period against. None where the compiled module is not built or the
+    handles are not available."""
+    handles = chipmunk_handles(space, ())
+    try:
+        from repro.worlds._soccer_period import steps
+    except ImportError:  # pragma: no cover - make builds it
+        return None
+    if handles is None:
+        return None
+    return functools.partial(steps, handles.space, handles.step)

@@ -628,6 +628,10 @@ class SoccerEpisode:
 
     def step(self, action: int | Command | None, stop_on: int | None = None) -> np.ndarray:
         """One control period (see ``repro.worlds.base.Episode.step``)."""
+        if self._n and self._compiled is not None and not isinstance(action, Command):
+            flags, n = self._compiled.step(action, stop_on)
+            self._n += n
+            return _FLAGS[flags].copy()
         w = self.world
         self._command(action)
         va, vb, vc = self._views
