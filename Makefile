@@ -6,9 +6,9 @@ STAMP  := $(VENV)/.installed
 
 .PHONY: venv test lint demo reproduce ablations investigation baselines model-free bench clean
 
-# The venv is rebuilt when missing or when pyproject.toml, setup.py or the one C file (the
-# compiled soccer period, built into the source tree by the editable install) changed.
-$(STAMP): pyproject.toml setup.py repro/worlds/_soccer_period.c
+# The venv is rebuilt when missing or when pyproject.toml, setup.py or a C file (the worlds'
+# compiled periods, built into the source tree by the editable install) changed.
+$(STAMP): pyproject.toml setup.py $(wildcard repro/worlds/_*.c repro/worlds/_*.h)
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -e '.[test,dask,gym,play]'

@@ -9,7 +9,9 @@ cProfile adds a fixed cost to every Python call: Python shares come out somewhat
 against the C physics. The last line gives the substeps the trial simulated and Chipmunk's own
 time for them: the bare physics, which no change around it can remove. Shares are of the
 whole profiled time; the rows overlap nowhere but do not cover everything (numpy and builtins
-called from the trial loop are left in "other").
+called from the trial loop are left in "other"). A world's compiled period is one row: its
+controller, substeps and state are C that cProfile does not see into (``--python`` profiles
+the Python reference instead).
 """
 
 from __future__ import annotations
@@ -46,6 +48,8 @@ def breakdown(st: pstats.Stats) -> list[tuple[str, float]]:
         return lambda k: any(w in k[0] for w in world) and k[2] in names
 
     rows = [
+        ("compiled period (C: controller, substeps, goal checks, state)",
+         _own(st, lambda k: "_period.Period" in k[2])),
         ("physics (Chipmunk's step and its wrapper)",
          _own(st, lambda k: "cpSpaceStep" in k[2]) + _own(st, _in("fastpath.py", "step"))
          + _own(st, _in("pymunk/space.py", "step"))),
@@ -80,6 +84,9 @@ def main() -> None:
     ap.add_argument("--episodes", type=int, default=30)
     ap.add_argument("--condition", default="observation")
     ap.add_argument("--out", help="also save the raw profile here")
+    ap.add_argument("--python", action="store_true",
+                    help="profile the worlds' Python periods instead of their C builds (the "
+                         "same results), to see their parts and count the substeps")
     ap.add_argument("--set", dest="overrides", action="append", default=[],
                     metavar="KEY=VALUE", help="a protocol override, as `repro run --set`")
     args = ap.parse_args()
@@ -89,6 +96,10 @@ def main() -> None:
     # (its time would land in the substep loop): profile with the checked stepper instead,
     # the same C call behind a closure that cProfile times as "physics".
     fastpath.settled_stepper = fastpath.stepper
+    if args.python:
+        from repro.worlds import soccer, tabletop
+
+        soccer.compiled_period = tabletop.compiled_period = lambda *a, **k: None
     prof = cProfile.Profile()
     prof.enable()
     run_trial(proto, args.condition, 0)
@@ -102,6 +113,8 @@ def main() -> None:
         print(f"{name:50s} {sec:8.2f} s {100 * sec / total:5.1f} %")
     # The floor under any speed-up around the physics: Chipmunk's own time for the substeps
     # this trial simulated (cProfile times the C function itself, with little overhead).
+    # Substeps a compiled period runs are inside its row, not counted here: pass --python
+    # for the count.
     steps = [(v[0], v[2]) for k, v in st.stats.items() if "cpSpaceStep" in k[2]]
     calls, seconds = sum(c for c, _ in steps), sum(t for _, t in steps)
     if calls:

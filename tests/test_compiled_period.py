@@ -205,3 +205,165 @@ def test_a_failed_probe_leaves_the_python_period_in_use(monkeypatch):
     for action in (2, 2, 3, 0, None, 1):
         assert episode.advance(action, 3) == reference.advance(action, 3)
     assert _positions(episode) == _positions(reference)
+
+
+# ---- the tabletop ----------------------------------------------------------------------------
+
+from repro.worlds import tabletop  # noqa: E402
+from repro.worlds.tabletop import TabletopParams, TabletopWorld, compiled_targets  # noqa: E402
+
+
+def test_make_builds_the_tabletop_period_and_episodes_use_it():
+    world = TabletopWorld()
+    assert compiled_targets(world) is not None, (
+        "repro/worlds/_tabletop_period.c is not built: run `make` (pip install -e .)")
+    assert world.new_episode(world.evaluation_placements()[0])._compiled is not None
+
+
+@pytest.fixture(scope="module")
+def table():
+    world = TabletopWorld()
+    fastpath.set_enabled(False)  # a Python episode whose _target is the reference
+    try:
+        episode = world.new_episode(world.evaluation_placements()[0])
+    finally:
+        fastpath.set_enabled(True)
+    return world, episode, compiled_targets(world)
+
+
+def _check_targets(table, px, py, rx, ry, bx, by):
+    world, episode, c = table
+    for action in range(len(tabletop.ACTIONS)):
+        want = episode._target(action, px, py, rx, ry, bx, by)
+        grasp = -1 if episode._grasp is None else episode._grasp[0]
+        episode._release()
+        assert c.target(action, grasp, px, py, rx, ry, bx, by) == want, (action, grasp)
+
+
+W, D = TabletopParams().table_width, TabletopParams().table_depth
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.floats(-0.05, W + 0.05), st.floats(-0.05, D + 0.05), st.floats(0.0, W),
+       st.floats(0.0, D), st.floats(0.0, W), st.floats(0.0, D), st.sampled_from([None, 0, 1]),
+       st.floats(-0.12, 0.12), st.floats(-0.12, 0.12))
+def test_the_c_targets_give_the_python_doubles(table, px, py, rx, ry, bx, by, at, jx, jy):
+    if at is not None:  # the palm at a box: contact, the grasp, overlap
+        px, py = ((rx, ry), (bx, by))[at]
+        px, py = px + jx, py + jy
+    _check_targets(table, px, py, rx, ry, bx, by)
+
+
+def test_the_c_targets_agree_on_detours_and_degenerate_scenes(table):
+    world, _, _ = table
+    h = world._h
+    rng = np.random.default_rng(9)
+    for _ in range(3000):
+        # the other box between the palm and the box it reaches for: the detour's corners
+        ox, oy = rng.uniform(0.2, W - 0.2), rng.uniform(0.2, D - 0.2)
+        a = rng.uniform(-math.pi, math.pi)
+        far, near = rng.uniform(0.1, 0.5), rng.uniform(0.05, 0.4)
+        px, py = ox + far * math.cos(a), oy + far * math.sin(a)
+        tx, ty = ox - near * math.cos(a + rng.normal(0, 0.4)), oy - near * math.sin(a)
+        _check_targets(table, px, py, tx, ty, ox, oy)
+        _check_targets(table, px, py, ox, oy, tx, ty)
+    for scene in [(0.5, 0.5, 0.5, 0.5, 1.0, 1.0),  # the palm at the red box's centre
+                  (0.5, 0.5, 0.5 + h, 0.5, 0.5 + 2 * h, 0.5),  # boxes side by side
+                  (0.3, 0.3, 0.3, 0.3, 0.3, 0.3),  # everything in one point
+                  (0.0, 0.0, W, D, 0.0, D)]:  # corners of the table
+        _check_targets(table, *scene)
+
+
+def _table_episodes(world, placement):
+    fast = world.new_episode(placement)
+    fastpath.set_enabled(False)
+    try:
+        slow = world.new_episode(placement)
+    finally:
+        fastpath.set_enabled(True)
+    assert fast._compiled is not None and slow._compiled is None
+    return fast, slow
+
+
+def _table_run(world, seed, goals=range(4), places=6, periods=60):
+    """Both episodes through the same random actions (held, as a learner holds them), every
+    period compared: flags, substeps, positions, state, grasp, speed bound violations."""
+    every = world.evaluation_placements()
+    rng = np.random.default_rng(seed)
+    stops = [0] * 4
+    for goal in goals:
+        for k in rng.choice(len(every), size=places, replace=False):
+            fast, slow = _table_episodes(world, every[int(k)])
+            action = 0
+            for _ in range(periods):
+                if rng.random() < 0.3:
+                    action = None if rng.random() < 0.1 else int(rng.integers(4))
+                if rng.random() < 0.5:
+                    hit = fast.advance(action, goal)
+                    assert hit == slow.advance(action, goal)
+                else:
+                    flags = fast.step(action, stop_on=goal)
+                    assert (flags == slow.step(action, stop_on=goal)).all()
+                    hit = bool(flags[goal])
+                assert fast.time == slow.time
+                assert _positions(fast) == _positions(slow)
+                assert fast.state() == slow.state()
+                assert fast.grasped == slow.grasped
+                assert fast.speed_bound_violations == slow.speed_bound_violations
+                if hit:
+                    stops[goal] += 1
+                    break
+    return stops
+
+
+def test_a_c_tabletop_episode_runs_the_physics_of_the_python_one():
+    # the expert's pulls reach the areas: start each behavior with its reach, then its pull
+    world = TabletopWorld()
+    every = world.evaluation_placements()
+    stops = [0] * 4
+    for goal in range(4):
+        box = 0 if goal < 2 else 1
+        for k in range(0, len(every), 9):
+            fast, slow = _table_episodes(world, every[k])
+            for action in [box] * 8 + [2 + goal % 2] * 40:
+                hit = fast.advance(action, goal)
+                assert hit == slow.advance(action, goal)
+                assert fast.time == slow.time and _positions(fast) == _positions(slow)
+                assert fast.grasped == slow.grasped
+                if hit:
+                    stops[goal] += 1
+                    break
+    assert all(stops), stops
+    _table_run(world, seed=3)
+
+
+def test_the_c_tabletop_period_counts_speed_bound_violations_as_python_does():
+    # A bound below what a pushed box reaches makes the end-of-period check fire often
+    # (validation forbids such a world; it is built past it, for this check alone).
+    for bound in (0.005, 0.01, 0.02, 0.05):
+        params = TabletopParams()
+        object.__setattr__(params, "box_speed_bound", bound)
+        _table_run(TabletopWorld(params), seed=4, goals=(0, 3), places=4)
+    params = TabletopParams()
+    object.__setattr__(params, "box_speed_bound", 0.02)
+    world = TabletopWorld(params)
+    every = world.evaluation_placements()
+    fast, slow = _table_episodes(world, every[10])
+    for action in [0] * 6 + [2] * 20 + [1] * 10 + [3] * 20:
+        assert (fast.step(action) == slow.step(action)).all()
+    assert fast.speed_bound_violations == slow.speed_bound_violations > 0
+
+
+def test_the_c_tabletop_period_refuses_what_python_refuses():
+    world = TabletopWorld()
+    fast, slow = _table_episodes(world, world.evaluation_placements()[2])
+    fast.step(0), slow.step(0)
+    for bad in (4, -1, 7):
+        with pytest.raises(ValueError, match="unknown action"):
+            fast.step(bad)
+        with pytest.raises(ValueError, match="unknown action"):
+            slow.step(bad)
+    assert fast.advance(np.int64(1), np.int64(2)) == slow.advance(1, 2)
+    assert _positions(fast) == _positions(slow)
+    with pytest.raises(RuntimeError, match="no episode"):
+        compiled_targets(world).state()

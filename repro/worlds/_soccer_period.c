@@ -3,16 +3,9 @@
  * loop of SoccerEpisode.advance with its one goal check, and SoccerEpisode.state.
  *
  * The Python code is the reference and stays in use wherever this module is not built or a
- * fast path is off; this file must give the same doubles. So every operation is the one the
- * Python code performs, in its order, with nothing contracted (built with -ffp-contract=off,
- * no fast-math):
- *   - math.cos, sin, atan2, asin, acos and sqrt are the C library's, as in CPython;
- *   - x ** 2 is pow(x, 2.0), as CPython's float power calls it;
- *   - math.hypot is called through Python itself: CPython computes it with its own algorithm
- *     (not the C library's hypot), and that algorithm differs between Python versions;
- *   - a % b is CPython's float remainder (fmod, then the divisor's sign);
- *   - min(a, b) and max(a, b) are Python's (the first argument unless the second is strictly
- *     smaller or larger), which matters for signed zeros.
+ * fast path is off; this file must give the same doubles: every operation is the one the
+ * Python code performs, in its order, with Python's own float semantics where C's differ
+ * (_pyfloat.h says which and how).
  *
  * Chipmunk is reached through function pointers and body addresses handed over by
  * repro/worlds/fastpath.py, which probes the struct offsets used here before any use. */
@@ -21,6 +14,8 @@
 #include <Python.h>
 #include <math.h>
 #include <stdint.h>
+
+#include "_pyfloat.h"
 
 typedef struct { double x, y; } vec;  /* Chipmunk's cpVect, passed by value */
 typedef void (*space_step_fn)(void *space, double dt);
@@ -52,40 +47,6 @@ typedef struct {
     set_angle_fn set_angle;
     PyObject *keep;          /* what owns the addresses above (the episode's space, bodies) */
 } Period;
-
-static PyObject *py_hypot;  /* math.hypot */
-
-/* math.hypot(x, y); on failure NAN with the Python error set (the caller checks). */
-static double hyp(double x, double y)
-{
-    PyObject *args[2] = {PyFloat_FromDouble(x), PyFloat_FromDouble(y)};
-    double r = NAN;
-    if (args[0] && args[1]) {
-        PyObject *res = PyObject_Vectorcall(py_hypot, args, 2, NULL);
-        if (res) {
-            r = PyFloat_AsDouble(res);
-            Py_DECREF(res);
-        }
-    }
-    Py_XDECREF(args[0]);
-    Py_XDECREF(args[1]);
-    return r;
-}
-
-static double py_min(double a, double b) { return b < a ? b : a; }
-static double py_max(double a, double b) { return b > a ? b : a; }
-
-static double py_mod(double x, double w)
-{
-    double m = fmod(x, w);
-    if (m != 0.0) {
-        if ((w < 0.0) != (m < 0.0))
-            m += w;
-    } else {
-        m = copysign(0.0, w);
-    }
-    return m;
-}
 
 static double wrap(double a) { return py_mod(a + M_PI, 2.0 * M_PI) - M_PI; }
 
@@ -747,12 +708,7 @@ static struct PyModuleDef module = {
 
 PyMODINIT_FUNC PyInit__soccer_period(void)
 {
-    PyObject *math = PyImport_ImportModule("math");
-    if (!math)
-        return NULL;
-    py_hypot = PyObject_GetAttrString(math, "hypot");
-    Py_DECREF(math);
-    if (!py_hypot || PyType_Ready(&PeriodType) < 0)
+    if (pyfloat_init() < 0 || PyType_Ready(&PeriodType) < 0)
         return NULL;
     PyObject *m = PyModule_Create(&module);
     if (!m)

@@ -70,6 +70,9 @@ def probe(name: str, check: Callable[[], None]) -> bool:
     """Run ``check`` once per process for fast path ``name``; any exception means it failed
     (warned once on stderr). Worlds use it for fast paths of their own."""
     if name not in _probes:
+        # Not passed while it runs: a check that builds what uses this path (an episode,
+        # say) gets the plain path for it instead of running the check again within itself.
+        _probes[name] = False
         try:
             check()
             _probes[name] = True
@@ -156,8 +159,11 @@ def _probe_setters() -> None:
     body = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
     functools.partial(lib.cpBodySetVelocity, body._body)((0.75, -1.5))
     functools.partial(lib.cpBodySetAngle, body._body)(2.5)
-    if tuple(body.velocity) != (0.75, -1.5) or body.angle != 2.5:
-        raise AssertionError("cpBodySetVelocity / cpBodySetAngle did not set the body")
+    functools.partial(lib.cpBodySetPosition, body._body)((-3.25, 0.125))
+    if (tuple(body.velocity) != (0.75, -1.5) or body.angle != 2.5
+            or tuple(body.position) != (-3.25, 0.125)):
+        raise AssertionError("cpBodySetVelocity / cpBodySetAngle / cpBodySetPosition did not "
+                             "set the body")
 
 
 def velocity_setter(body: pymunk.Body) -> Callable[[tuple[float, float]], None]:
@@ -280,7 +286,9 @@ class ChipmunkHandles:
     """C addresses (ints) for compiled code that steps a space and drives its bodies:
     ``space`` (a ``cpSpace *``), ``bodies`` (``cpBody *``, in the order asked), the functions
     ``step`` (``cpSpaceStep(space, dt)``), ``set_velocity`` (``cpBodySetVelocity(body,
-    cpVect)``) and ``set_angle`` (``cpBodySetAngle(body, double)``), and the byte offsets of a
+    cpVect)``), ``set_angle`` (``cpBodySetAngle(body, double)``) and ``set_position``
+    (``cpBodySetPosition(body, cpVect)``, what ``Body.position = ...`` calls), and the byte
+    offsets of a
     body's position (two doubles) and angle (one) inside ``cpBody``. Valid while the space and
     bodies live; the direct step is only for a space already stepped once (see
     ``settled_stepper``)."""
@@ -290,6 +298,7 @@ class ChipmunkHandles:
     step: int
     set_velocity: int
     set_angle: int
+    set_position: int
     position_offset: int
     angle_offset: int
 
@@ -311,6 +320,7 @@ def chipmunk_handles(space: pymunk.Space, bodies) -> ChipmunkHandles | None:
         step=address(ffi.addressof(lib, "cpSpaceStep")),
         set_velocity=address(ffi.addressof(lib, "cpBodySetVelocity")),
         set_angle=address(ffi.addressof(lib, "cpBodySetAngle")),
+        set_position=address(ffi.addressof(lib, "cpBodySetPosition")),
         position_offset=_POSITION_OFFSET, angle_offset=_ANGLE_OFFSET)
 
 

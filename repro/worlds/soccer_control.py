@@ -308,9 +308,9 @@ def compiled_controllers(world):
 
 
 def _probe_compiled(world) -> None:
-    """The C controllers against the Python ones (the reference) on seeded random scenes
-    all over the field, every action, both ball readings: the same doubles, or the compiled
-    period is not used (a compiler that fused or reordered float operations, say)."""
+    """The C controllers against the Python ones (the reference) on 300 seeded random
+    scenes all over the field, every action, both ball readings: the same doubles, or the
+    compiled period is not used (a compiler that fused or reordered float operations, say)."""
     import numpy as np
 
     rng = np.random.default_rng(20261217)
