@@ -51,3 +51,4 @@ def test_one_point_fast_path_matches_the_array_path_on_edges_and_outside():
         # exact bin edges, where rounding differences would show first
         x[:100] = lows + (highs - lows) * rng.integers(0, bins.max() + 1, (100, k)) / bins
         assert q.index(x).tolist() == [q.index_one(list(p)) for p in x]
+        assert q.index(x).tolist() == [q.index_at(tuple(p), range(k)) for p in x]

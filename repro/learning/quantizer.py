@@ -3,7 +3,6 @@
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 
 import numpy as np
@@ -31,11 +30,14 @@ class Quantizer:
         self._scalar = [(float(lo), float(hi - lo), int(n))
                         for lo, hi, n in zip(self.lows, self.highs, self.bins)]
 
+    # The one-point paths truncate with int() where index floors: the two differ only on
+    # (-inf, 0), where both bins clip to 0 (and both raise on nan and inf); int() is cheaper.
+
     def index_one(self, values) -> int:
         """Flat bin index of one point given as a sequence of k floats (fast path)."""
         flat = 0
         for v, (lo, span, n) in zip(values, self._scalar):
-            k = math.floor((v - lo) / span * n)
+            k = int((v - lo) / span * n)
             flat = flat * n + (0 if k < 0 else n - 1 if k >= n else k)
         return flat
 
@@ -44,7 +46,7 @@ class Quantizer:
         one point picked out of a longer vector, without building the picked list."""
         flat = 0
         for i, (lo, span, n) in zip(positions, self._scalar):
-            k = math.floor((values[i] - lo) / span * n)
+            k = int((values[i] - lo) / span * n)
             flat = flat * n + (0 if k < 0 else n - 1 if k >= n else k)
         return flat
 

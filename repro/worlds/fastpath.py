@@ -310,18 +310,23 @@ def chipmunk_handles(space: pymunk.Space, bodies) -> ChipmunkHandles | None:
     if not (_enabled and probe("direct step", _probe_step) and probe("C setters", _probe_setters)
             and probe("position view", _probe_view) and probe("angle view", _probe_angle)):
         return None
+    from pymunk._chipmunk import ffi
+
+    step, set_velocity, set_angle, set_position = _function_addresses()
+    return ChipmunkHandles(
+        space=int(ffi.cast("uintptr_t", space._space)),
+        bodies=tuple(int(ffi.cast("uintptr_t", b._body)) for b in bodies),
+        step=step, set_velocity=set_velocity, set_angle=set_angle, set_position=set_position,
+        position_offset=_POSITION_OFFSET, angle_offset=_ANGLE_OFFSET)
+
+
+@functools.cache
+def _function_addresses() -> tuple[int, int, int, int]:
+    # Fixed for the process (the library is loaded once); every episode asks for them.
     from pymunk._chipmunk import ffi, lib
 
-    def address(cdata) -> int:
-        return int(ffi.cast("uintptr_t", cdata))
-
-    return ChipmunkHandles(
-        space=address(space._space), bodies=tuple(address(b._body) for b in bodies),
-        step=address(ffi.addressof(lib, "cpSpaceStep")),
-        set_velocity=address(ffi.addressof(lib, "cpBodySetVelocity")),
-        set_angle=address(ffi.addressof(lib, "cpBodySetAngle")),
-        set_position=address(ffi.addressof(lib, "cpBodySetPosition")),
-        position_offset=_POSITION_OFFSET, angle_offset=_ANGLE_OFFSET)
+    return tuple(int(ffi.cast("uintptr_t", ffi.addressof(lib, name))) for name in (
+        "cpSpaceStep", "cpBodySetVelocity", "cpBodySetAngle", "cpBodySetPosition"))
 
 
 def c_stepper(space: pymunk.Space) -> Callable[[float, int], None] | None:
