@@ -48,8 +48,9 @@ def breakdown(st: pstats.Stats) -> list[tuple[str, float]]:
         return lambda k: any(w in k[0] for w in world) and k[2] in names
 
     rows = [
-        ("compiled period (C: controller, substeps, goal checks, state)",
-         _own(st, lambda k: "_period.Period" in k[2])),
+        # its state() is in the state row, with the Python call around it
+        ("compiled period (C: controller, substeps, goal checks)",
+         _own(st, lambda k: "_period.Period" in k[2] and "'state'" not in k[2])),
         ("physics (Chipmunk's step and its wrapper)",
          _own(st, lambda k: "cpSpaceStep" in k[2]) + _own(st, _in("fastpath.py", "step"))
          + _own(st, _in("pymunk/space.py", "step"))),
@@ -84,12 +85,17 @@ def main() -> None:
     ap.add_argument("--episodes", type=int, default=30)
     ap.add_argument("--condition", default="observation")
     ap.add_argument("--out", help="also save the raw profile here")
+    ap.add_argument("--load", metavar="FILE",
+                    help="print the breakdown of a profile saved with --out; run nothing")
     ap.add_argument("--python", action="store_true",
                     help="profile the worlds' Python periods instead of their C builds (the "
                          "same results), to see their parts and count the substeps")
     ap.add_argument("--set", dest="overrides", action="append", default=[],
                     metavar="KEY=VALUE", help="a protocol override, as `repro run --set`")
     args = ap.parse_args()
+    if args.load:
+        report(pstats.Stats(args.load))
+        return
     proto = load_protocol(ROOT / "protocols" / f"{args.world}.yaml",
                           [f"episodes={args.episodes}", *args.overrides])
     # A settled stepper is a functools.partial of the C function, which cProfile cannot see
@@ -106,7 +112,11 @@ def main() -> None:
     prof.disable()
     if args.out:
         prof.dump_stats(args.out)
-    st = pstats.Stats(prof)
+    report(pstats.Stats(prof))
+
+
+def report(st: pstats.Stats) -> None:
+    """Print the rows of ``breakdown`` and the substep count of profile ``st``."""
     total = st.total_tt
     print(f"{'total (profiled)':50s} {total:8.2f} s")
     for name, sec in breakdown(st):
@@ -117,9 +127,12 @@ def main() -> None:
     # for the count.
     steps = [(v[0], v[2]) for k, v in st.stats.items() if "cpSpaceStep" in k[2]]
     calls, seconds = sum(c for c, _ in steps), sum(t for _, t in steps)
+    compiled = sum(v[2] for k, v in st.stats.items() if "_period.Period" in k[2])
     if calls:
         print(f"Chipmunk substeps: {calls} in {seconds:.2f} s of C, "
-              f"{1e6 * seconds / calls:.2f} us each (the trial's bare physics)")
+              f"{1e6 * seconds / calls:.2f} us each "
+              + ("(only those stepped from Python: a compiled period's are in its row; "
+                 "--python counts them all)" if compiled else "(the trial's bare physics)"))
 
 
 if __name__ == "__main__":
