@@ -142,3 +142,57 @@ def test_angle_view_reads_the_struct_and_falls_back_when_its_probe_fails(monkeyp
         reading = fastpath.angle_view(body)
     assert any("angle view" in str(w.message) for w in caught)
     assert not isinstance(reading, memoryview) and reading[0] == body.angle
+
+
+def test_walls_made_in_c_are_in_use_and_free_safely_in_either_order():
+    # make test runs the fast path; spaces and their raw walls die in both orders (a wrong
+    # order would crash the process: freeing a shape still in a freed space)
+    import gc
+    import random
+
+    from repro.worlds import geometry
+
+    rng = random.Random(3)
+    kept = []
+    for _ in range(200):
+        space = pymunk.Space()
+        walls = fastpath.static_shapes(space, [[(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)]],
+                                       [((2.0, 0.0), (2.0, 1.0), 0.1)], 0.5, 0.5)
+        assert walls is not None and len(walls) == 2
+        kept.append([space, walls])
+    for pair in kept:
+        if rng.random() < 0.5:
+            pair.reverse()  # the walls' list first: dropped before the space
+    while kept:
+        pair = kept.pop(rng.randrange(len(kept)))
+        del pair[0]
+        gc.collect()
+        del pair[0]
+    gc.collect()
+    # and a world built with them steps as one built through pymunk (the episode tests
+    # compare whole rollouts; this is the plain scene)
+    a, b = pymunk.Space(), pymunk.Space()
+    keep = geometry.static_walls(a, boxes=[((1.0, -1.0), (1.5, 1.0))], segments=[((-1.0, -2.0),
+                                 (-1.0, 2.0), 0.05)], elasticity=0.5, friction=0.3)
+    fastpath.set_enabled(False)
+    try:
+        plain = geometry.static_walls(b, boxes=[((1.0, -1.0), (1.5, 1.0))],
+                                      segments=[((-1.0, -2.0), (-1.0, 2.0), 0.05)],
+                                      elasticity=0.5, friction=0.3)
+    finally:
+        fastpath.set_enabled(True)
+    assert all(isinstance(s, pymunk.Shape) for s in plain) and len(b.shapes) == 2
+    assert len(keep) == 2 and len(a.shapes) == 0  # pymunk does not list the raw ones
+    bodies = []
+    for space in (a, b):
+        body = pymunk.Body(1.0, 0.5)
+        body.position, body.velocity = (0.0, 0.3), (5.0, -0.4)
+        disc = pymunk.Circle(body, 0.15)
+        disc.elasticity = 0.9
+        space.add(body, disc)
+        bodies.append(body)
+    for _ in range(300):
+        a.step(0.005)
+        b.step(0.005)
+        assert tuple(bodies[0].position) == tuple(bodies[1].position)
+    assert bodies[0].velocity.x != 5.0

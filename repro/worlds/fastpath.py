@@ -14,6 +14,10 @@ Each reaches under pymunk's public API for speed, and each is checked on a probe
   itself (the space, the bodies, Chipmunk's step and setters, the probed struct offsets),
   available only where every fast path above is on and passed its probe; ``c_stepper(space)``
   steps a space from C with them (the bare physics floor benchmarks measure).
+- ``static_shapes(space, polygons, segments, elasticity, friction)``: fixed wall shapes made
+  with Chipmunk's own constructors instead of pymunk's Python ones (which cost about 50 us a
+  shape, a third of building a soccer episode): the same C calls in the same order, minus
+  pymunk's bookkeeping, which nothing reads for a wall. Freed as pymunk frees its shapes.
 - ``position_view(body)``: a live memoryview of the body's two position doubles (Chipmunk's
   ``cpBody.p``, read in place at a fixed byte offset), several times cheaper than
   ``Body.position`` inside a substep loop; a reader of ``Body.position`` with the same interface
@@ -342,3 +346,98 @@ def c_stepper(space: pymunk.Space) -> Callable[[float, int], None] | None:
     if handles is None:
         return None
     return functools.partial(steps, handles.space, handles.step)
+
+
+# ---- static walls made with Chipmunk's own constructors -------------------------------------
+
+@functools.cache
+def _shape_calls():
+    from pymunk._chipmunk import ffi, lib
+
+    null, get_space, remove, free = ffi.NULL, lib.cpShapeGetSpace, lib.cpSpaceRemoveShape, \
+        lib.cpShapeFree
+
+    def free_shape(cp_shape) -> None:
+        # pymunk's own shape finaliser: out of its space if still in one, then freed. Either
+        # order of death is safe: a space freed first has removed every shape it held.
+        cp_space = get_space(cp_shape)
+        if cp_space != null:
+            remove(cp_space, cp_shape)
+        free(cp_shape)
+
+    return ffi, lib, free_shape
+
+
+def _raw_static_shapes(space, polygons, segments, elasticity, friction) -> list:
+    ffi, lib, free_shape = _shape_calls()
+    body = space.static_body._body
+    identity = (1.0, 0.0, 0.0, 1.0, 0.0, 0.0)  # pymunk's Transform.identity()
+    made = []
+    for vertices in polygons:
+        made.append(lib.cpPolyShapeNew(body, len(vertices), vertices, identity, 0.0))
+    for a, b, radius in segments:
+        made.append(lib.cpSegmentShapeNew(body, a, b, radius))
+    shapes = []
+    for cp_shape in made:
+        shape = ffi.gc(cp_shape, free_shape)
+        lib.cpShapeSetElasticity(shape, elasticity)
+        lib.cpShapeSetFriction(shape, friction)
+        lib.cpSpaceAddShape(space._space, shape)
+        shapes.append(shape)
+    return shapes
+
+
+def _probe_static_shapes() -> None:
+    # A disc thrown at a box and a segment wall: pymunk's shapes against the raw ones, the
+    # same doubles at every step; then both orders of freeing a space and its raw shapes.
+    box = [(1.0, -1.0), (1.5, -1.0), (1.5, 1.0), (1.0, 1.0)]
+    wall = ((-1.0, -2.0), (-1.0, 2.0), 0.05)
+
+    def scene(raw: bool):
+        space = pymunk.Space()
+        keep = None
+        if raw:
+            keep = _raw_static_shapes(space, [box], [wall], 0.5, 0.3)
+        else:
+            for shape in (pymunk.Poly(space.static_body, box, radius=0.0),
+                          pymunk.Segment(space.static_body, *wall)):
+                shape.elasticity, shape.friction = 0.5, 0.3
+                space.add(shape)
+        body = pymunk.Body(1.0, 0.5)
+        body.position, body.velocity, body.angular_velocity = (0.0, 0.1), (4.0, 0.7), 1.0
+        disc = pymunk.Circle(body, 0.2)
+        disc.elasticity, disc.friction = 1.0, 0.3
+        space.add(body, disc)
+        return space, body, keep
+
+    (s1, b1, _), (s2, b2, keep) = scene(False), scene(True)
+    turns, moving_right = 0, True
+    for _ in range(150):
+        s1.step(0.01)
+        s2.step(0.01)
+        if (tuple(b1.position) != tuple(b2.position) or tuple(b1.velocity) != tuple(b2.velocity)
+                or b1.angle != b2.angle):
+            raise AssertionError("walls made in C move a body differently")
+        if (b1.velocity.x > 0.0) != moving_right:
+            turns, moving_right = turns + 1, not moving_right
+    if turns < 2:
+        raise AssertionError("the probe's disc did not bounce off both walls")
+    del s2, b2  # the space before its shapes
+    del keep
+    s3, _, keep3 = scene(True)
+    del keep3  # the shapes before their space
+    s3.step(0.01)
+
+
+def static_shapes(space: pymunk.Space, polygons, segments, elasticity: float,
+                  friction: float) -> list | None:
+    """Add fixed walls to ``space`` on its static body: convex ``polygons`` (vertex lists,
+    metres, radius 0, as ``pymunk.Poly(space.static_body, vertices)``) and then ``segments``
+    (``(a, b, radius)``, as ``pymunk.Segment``), each with ``elasticity`` and ``friction``,
+    added in that order (Chipmunk numbers shapes as they are added, and its contact order
+    follows). Made with Chipmunk's constructors, not pymunk's: returns the shapes, which the
+    caller keeps as long as the space (pymunk's ``space.shapes`` does not list them). None
+    where the fast paths are off or the probe failed: the caller builds them with pymunk."""
+    if not (_enabled and probe("static shapes", _probe_static_shapes)):
+        return None
+    return _raw_static_shapes(space, polygons, segments, elasticity, friction)

@@ -79,6 +79,20 @@ def static_box(
     return box
 
 
+def static_walls(space: pymunk.Space, boxes=(), segments=(), elasticity: float = 0.0,
+                 friction: float = 0.0) -> list:
+    """Fixed walls on the static body: axis-aligned blocks ``boxes`` (``(low, high)`` corner
+    pairs, as ``static_box``), then ``segments`` (``(a, b, radius)``, as ``static_segment``),
+    added in that order. Through ``fastpath.static_shapes`` where it is on (the same shapes,
+    made faster); returns what must be kept alive with ``space``."""
+    polygons = [[(x0, y0), (x1, y0), (x1, y1), (x0, y1)] for (x0, y0), (x1, y1) in boxes]
+    made = fastpath.static_shapes(space, polygons, segments, elasticity, friction)
+    if made is not None:
+        return made
+    return ([static_box(space, low, high, elasticity, friction) for low, high in boxes]
+            + [static_segment(space, a, b, r, elasticity, friction) for a, b, r in segments])
+
+
 def _add_dynamic(space, body, shape, position, elasticity, friction):
     body.position = position
     shape.elasticity = elasticity

@@ -513,7 +513,7 @@ class SoccerEpisode:
         # after the first period nothing is pending: no body is ever added to the space again
         self._settled = fastpath.settled_stepper(space)
         e, f = p.elasticity, p.surface_friction
-        self._build_walls(space, p)
+        self._walls = self._build_walls(space, p)
         (ax, ay), (bx, by), (tx, ty) = ((float(x), float(y)) for x, y in points)
         self.ball, _ = geometry.dynamic_circle(
             space, (bx, by), p.ball_radius, p.ball_mass, e, f)
@@ -539,20 +539,18 @@ class SoccerEpisode:
                       PASS: (vb, vc, world._pass_d2)}
 
     @staticmethod
-    def _build_walls(space, p):
+    def _build_walls(space, p) -> list:
         L, W, t = p.field_length, p.field_width, p.wall_thickness
-        e, f = p.elasticity, p.surface_friction
         x1 = L + p.goal_depth
         lo, hi = p.goal_low, p.goal_high
-        for low, high in (
+        return geometry.static_walls(space, boxes=(
             ((-t, -t), (x1 + t, 0.0)),  # bottom
             ((-t, W), (x1 + t, W + t)),  # top
             ((-t, 0.0), (0.0, W)),  # left
             ((L, 0.0), (x1 + t, lo)),  # right, below the mouth, and the box's lower side
             ((L, hi), (x1 + t, W)),  # right, above the mouth, and the box's upper side
             ((x1, lo), (x1 + t, hi)),  # back of the goal box
-        ):
-            geometry.static_box(space, low, high, e, f)
+        ), elasticity=p.elasticity, friction=p.surface_friction)
 
     @property
     def time(self) -> float:

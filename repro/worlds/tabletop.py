@@ -544,13 +544,12 @@ class TabletopEpisode:
         # grasp joint is added and removed between steps, which pymunk does at once.
         self._settled = fastpath.settled_stepper(space)
         w, d, t = p.table_width, p.table_depth, p.wall_thickness
-        for a, b in (
+        self._walls = geometry.static_walls(space, segments=tuple((a, b, t) for a, b in (
             ((-t, -t), (w + t, -t)),
             ((w + t, -t), (w + t, d + t)),
             ((w + t, d + t), (-t, d + t)),
             ((-t, d + t), (-t, -t)),
-        ):
-            geometry.static_segment(space, a, b, t, p.elasticity, p.contact_friction)
+        )), elasticity=p.elasticity, friction=p.contact_friction)
         self._palm, self._drive = self._palm_body(palm)
         self._idle, _ = self._palm_body(rest)
         self._boxes = (self._box_body(red), self._box_body(blue))
