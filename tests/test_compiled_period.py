@@ -107,6 +107,23 @@ def _episodes(world, placement):
     return fast, slow
 
 
+def _same_period(fast, slow, action, goal, rng) -> bool:
+    """One period of ``action`` in both episodes, through evaluation's ``advance`` or
+    learning's ``step`` (drawn with ``rng``): the same flags, substeps, positions and state.
+    Returns whether ``goal`` held."""
+    if rng.random() < 0.5:
+        hit = fast.advance(action, goal)
+        assert hit == slow.advance(action, goal)
+    else:
+        flags = fast.step(action, stop_on=goal)
+        assert (flags == slow.step(action, stop_on=goal)).all()
+        hit = bool(flags[goal])
+    assert fast.time == slow.time
+    assert _positions(fast) == _positions(slow)
+    assert fast.state() == slow.state()
+    return hit
+
+
 @pytest.mark.parametrize("reading", READINGS)
 def test_a_c_episode_runs_the_physics_of_the_python_one(reading):
     world = _world(reading)
@@ -123,16 +140,7 @@ def test_a_c_episode_runs_the_physics_of_the_python_one(reading):
                 u = rng.random()
                 action = (None if u < 0.05 else towards[goal] if u < 0.8
                           else int(rng.integers(len(ACTIONS))))
-                if rng.random() < 0.5:  # evaluation's period, or learning's
-                    hit = fast.advance(action, goal)
-                    assert hit == slow.advance(action, goal)
-                else:
-                    flags = fast.step(action, stop_on=goal)
-                    assert (flags == slow.step(action, stop_on=goal)).all()
-                    hit = bool(flags[goal])
-                assert fast.time == slow.time
-                assert _positions(fast) == _positions(slow)
-                assert fast.state() == slow.state()
+                hit = _same_period(fast, slow, action, goal, rng)
                 if hit:
                     stops[goal] += 1
                     break
@@ -274,17 +282,6 @@ def test_the_c_targets_agree_on_detours_and_degenerate_scenes(table):
         _check_targets(table, *scene)
 
 
-def _table_episodes(world, placement):
-    fast = world.new_episode(placement)
-    fastpath.set_enabled(False)
-    try:
-        slow = world.new_episode(placement)
-    finally:
-        fastpath.set_enabled(True)
-    assert fast._compiled is not None and slow._compiled is None
-    return fast, slow
-
-
 def _table_run(world, seed, goals=range(4), places=6, periods=60):
     """Both episodes through the same random actions (held, as a learner holds them), every
     period compared: flags, substeps, positions, state, grasp, speed bound violations."""
@@ -293,21 +290,12 @@ def _table_run(world, seed, goals=range(4), places=6, periods=60):
     stops = [0] * 4
     for goal in goals:
         for k in rng.choice(len(every), size=places, replace=False):
-            fast, slow = _table_episodes(world, every[int(k)])
+            fast, slow = _episodes(world, every[int(k)])
             action = 0
             for _ in range(periods):
                 if rng.random() < 0.3:
                     action = None if rng.random() < 0.1 else int(rng.integers(4))
-                if rng.random() < 0.5:
-                    hit = fast.advance(action, goal)
-                    assert hit == slow.advance(action, goal)
-                else:
-                    flags = fast.step(action, stop_on=goal)
-                    assert (flags == slow.step(action, stop_on=goal)).all()
-                    hit = bool(flags[goal])
-                assert fast.time == slow.time
-                assert _positions(fast) == _positions(slow)
-                assert fast.state() == slow.state()
+                hit = _same_period(fast, slow, action, goal, rng)
                 assert fast.grasped == slow.grasped
                 assert fast.speed_bound_violations == slow.speed_bound_violations
                 if hit:
@@ -324,7 +312,7 @@ def test_a_c_tabletop_episode_runs_the_physics_of_the_python_one():
     for goal in range(4):
         box = 0 if goal < 2 else 1
         for k in range(0, len(every), 9):
-            fast, slow = _table_episodes(world, every[k])
+            fast, slow = _episodes(world, every[k])
             for action in [box] * 8 + [2 + goal % 2] * 40:
                 hit = fast.advance(action, goal)
                 assert hit == slow.advance(action, goal)
@@ -348,7 +336,7 @@ def test_the_c_tabletop_period_counts_speed_bound_violations_as_python_does():
     object.__setattr__(params, "box_speed_bound", 0.02)
     world = TabletopWorld(params)
     every = world.evaluation_placements()
-    fast, slow = _table_episodes(world, every[10])
+    fast, slow = _episodes(world, every[10])
     for action in [0] * 6 + [2] * 20 + [1] * 10 + [3] * 20:
         assert (fast.step(action) == slow.step(action)).all()
     assert fast.speed_bound_violations == slow.speed_bound_violations > 0
@@ -356,7 +344,7 @@ def test_the_c_tabletop_period_counts_speed_bound_violations_as_python_does():
 
 def test_the_c_tabletop_period_refuses_what_python_refuses():
     world = TabletopWorld()
-    fast, slow = _table_episodes(world, world.evaluation_placements()[2])
+    fast, slow = _episodes(world, world.evaluation_placements()[2])
     fast.step(0), slow.step(0)
     for bad in (4, -1, 7):
         with pytest.raises(ValueError, match="unknown action"):
