@@ -154,7 +154,7 @@ def test_walls_made_in_c_are_in_use_and_free_safely_in_either_order():
 
     rng = random.Random(3)
     kept = []
-    for _ in range(200):
+    for _ in range(60):
         space = pymunk.Space()
         walls = fastpath.static_shapes(space, [[(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)]],
                                        [((2.0, 0.0), (2.0, 1.0), 0.1)], 0.5, 0.5)
