@@ -274,9 +274,9 @@ def test_reach_red_goes_around_blue_to_contact(world, actor):
 def test_straight_line_would_have_hit_blue(world):
     # Makes the detour test above meaningful: the segment from (0.2, 0.06) to the red box's
     # contact point crosses the blue box grown by the palm radius.
-    from repro.worlds.tabletop import _hits
+    from repro.worlds.tabletop_geometry import hits
 
-    assert _hits(0.2, 0.06, 1.01 - 0.028, 0.61 - 0.028, 0.5, 0.3, 0.08)
+    assert hits(0.2, 0.06, 1.01 - 0.028, 0.61 - 0.028, 0.5, 0.3, 0.08)
 
 
 def test_reach_blue_stops_on_contact(world):

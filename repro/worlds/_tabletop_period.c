@@ -42,7 +42,7 @@ typedef struct {
     PyObject *keep;  /* what owns the addresses above (the episode's space and bodies) */
 } Period;
 
-/* _box_dist: distance from p to the axis-aligned square of half-side h at b; 0 inside. */
+/* tabletop_geometry.box_dist: distance from p to the axis-aligned square of half-side h at b; 0 inside. */
 static double box_dist(double px, double py, double bx, double by, double h)
 {
     double dx = fabs(px - bx) - h;
@@ -54,7 +54,7 @@ static double box_dist(double px, double py, double bx, double by, double h)
     return hyp(dx, dy);
 }
 
-/* _hits: whether segment p-g crosses the open square of half-side e at o (Liang-Barsky). */
+/* tabletop_geometry.hits: whether segment p-g crosses the open square of half-side e at o (Liang-Barsky). */
 static int hits(double px, double py, double gx, double gy, double ox, double oy, double e)
 {
     double dx = gx - px, dy = gy - py;
@@ -82,7 +82,7 @@ static int hits(double px, double py, double gx, double gy, double ox, double oy
     return 1;
 }
 
-/* _detour: the shortest path p -> g round the square of half-side e at o, via one corner or
+/* tabletop_geometry.detour: the shortest path p -> g round the square of half-side e at o, via one corner or
  * two adjacent ones, into path (p first); returns its number of points, 0 for none. */
 static int detour(double px, double py, double gx, double gy, double ox, double oy, double e,
                   double path[4][2])
@@ -140,7 +140,7 @@ static int detour(double px, double py, double gx, double gy, double ox, double 
     return best;
 }
 
-/* _along: the point distance along the polyline from its start (its end if shorter). */
+/* tabletop_geometry.along: the point distance along the polyline from its start (its end if shorter). */
 static void along(double path[4][2], int n, double distance, double *x, double *y)
 {
     for (int i = 0; i + 1 < n; i++) {

@@ -16,6 +16,7 @@ import pymunk
 from repro.errors import ReproError
 from repro.worlds import fastpath, geometry
 from repro.worlds.base import Behavior, Command, Frame, Placement, Variable
+from repro.worlds.tabletop_geometry import add, along, box_dist, detour, hits, in_areas
 
 try:  # built by the install where a C compiler is at hand (setup.py); else Python alone
     from repro.worlds import _tabletop_period
@@ -343,8 +344,8 @@ class TabletopWorld:
     def _state_xy(self, px, py, rx, ry, bx, by) -> tuple[float, float, float, float]:
         (mx, my), (cx, cy) = self._areas
         return (
-            _box_dist(px, py, rx, ry, self._h),
-            _box_dist(px, py, bx, by, self._h),
+            box_dist(px, py, rx, ry, self._h),
+            box_dist(px, py, bx, by, self._h),
             math.hypot(px - mx, py - my),
             math.hypot(px - cx, py - cy),
         )
@@ -354,14 +355,14 @@ class TabletopWorld:
         rx, ry = frame["red_box"]
         bx, by = frame["blue_box"]
         return np.array(
-            _goals(float(rx), float(ry), float(bx), float(by), self._areas, self._ha), dtype=bool
+            in_areas(float(rx), float(ry), float(bx), float(by), self._areas, self._ha), dtype=bool
         )
 
     def touching(self, frame: Frame, box: str) -> bool:
         """Whether the palm of ``frame`` touches box ``box`` (``"red_box"``/``"blue_box"``)."""
         px, py = frame["palm"]
         bx, by = frame[box]
-        gap = _box_dist(px, py, bx, by, self._h) - self.params.palm_radius
+        gap = box_dist(px, py, bx, by, self._h) - self.params.palm_radius
         return gap <= self.params.touch_tol
 
     # ---- starts ----------------------------------------------------------------------------
@@ -374,8 +375,8 @@ class TabletopWorld:
         s = p.eval_shift
         shifts = ((0.0, 0.0), (s, 0.0), (-s, 0.0), (0.0, s), (0.0, -s))
         patterns = [(p.red_box, p.blue_box)]
-        patterns += [(_add(p.red_box, d), p.blue_box) for d in shifts[1:]]
-        patterns += [(p.red_box, _add(p.blue_box, d)) for d in shifts[1:]]
+        patterns += [(add(p.red_box, d), p.blue_box) for d in shifts[1:]]
+        patterns += [(p.red_box, add(p.blue_box, d)) for d in shifts[1:]]
         out = []
         for x in p.eval_palm_x:
             for y in p.eval_palm_y:
@@ -404,7 +405,7 @@ class TabletopWorld:
         return Placement((palm, red, blue))
 
     def _clearance(self, palm, boxes) -> float:
-        return min(_box_dist(*palm, *b, self._h) for b in boxes) - self.params.palm_radius
+        return min(box_dist(*palm, *b, self._h) for b in boxes) - self.params.palm_radius
 
     def _clear(self, palm, boxes) -> tuple[float, float]:
         """``palm`` moved the shortest way out of any box it would overlap, to a gap of
@@ -416,7 +417,7 @@ class TabletopWorld:
             for bx, by in boxes:
                 dx, dy = x - bx, y - by
                 ox, oy = abs(dx) - self._h, abs(dy) - self._h
-                d = _box_dist(x, y, bx, by, self._h)
+                d = box_dist(x, y, bx, by, self._h)
                 if d >= want - 1e-12:
                     continue
                 if ox > 0 and oy > 0:  # off a corner: along the corner's diagonal
@@ -771,7 +772,7 @@ class TabletopEpisode:
         p = self.world.params
         for i, (bx, by) in enumerate(centres):  # red first
             body = self._boxes[i]
-            if _box_dist(px, py, bx, by, self._h) - p.palm_radius <= p.touch_tol:
+            if box_dist(px, py, bx, by, self._h) - p.palm_radius <= p.touch_tol:
                 joint = pymunk.PivotJoint(self._palm, body, (px, py))
                 joint.collide_bodies = False
                 self._space.add(joint)
@@ -802,113 +803,13 @@ class TabletopEpisode:
         # that neither end of the path lies inside it.
         e = h + r + p.detour_margin
         e = min(e, max(abs(px - ox), abs(py - oy)) - 1e-6, max(abs(gx - ox), abs(gy - oy)) - 1e-6)
-        if e <= h or not _hits(px, py, gx, gy, ox, oy, e - 1e-7):
+        if e <= h or not hits(px, py, gx, gy, ox, oy, e - 1e-7):
             return (gx, gy)
-        path = _detour(px, py, gx, gy, ox, oy, e)
+        path = detour(px, py, gx, gy, ox, oy, e)
         if path is None:
             return (gx, gy)
         lookahead = p.palm_speed * (p.control_period + 1.0 / p.servo_rate)
-        return _along(path, lookahead)
-
-
-# ---- plain float geometry (runs inside rollouts; no numpy) ------------------------------------
-
-
-def _box_dist(px: float, py: float, bx: float, by: float, h: float) -> float:
-    """Distance from (px, py) to the nearest point of the axis-aligned square of half-side
-    ``h`` centred at (bx, by); 0 inside."""
-    dx = abs(px - bx) - h
-    dy = abs(py - by) - h
-    if dx <= 0.0:
-        return dy if dy > 0.0 else 0.0
-    if dy <= 0.0:
-        return dx
-    return math.hypot(dx, dy)
-
-
-def _goals(rx, ry, bx, by, areas, ha) -> tuple[bool, bool, bool, bool]:
-    (mx, my), (cx, cy) = areas
-    return (
-        abs(rx - mx) <= ha and abs(ry - my) <= ha,
-        abs(rx - cx) <= ha and abs(ry - cy) <= ha,
-        abs(bx - mx) <= ha and abs(by - my) <= ha,
-        abs(bx - cx) <= ha and abs(by - cy) <= ha,
-    )
-
-
-def _hits(px, py, gx, gy, ox, oy, e) -> bool:
-    """Whether segment (px,py)-(gx,gy) crosses the open square of half-side ``e`` at (ox,oy)
-    (Liang-Barsky clipping)."""
-    dx, dy = gx - px, gy - py
-    t0, t1 = 0.0, 1.0
-    for q, s in (
-        (-dx, px - (ox - e)),
-        (dx, (ox + e) - px),
-        (-dy, py - (oy - e)),
-        (dy, (oy + e) - py),
-    ):
-        if q == 0.0:
-            if s <= 0.0:
-                return False
-        else:
-            t = s / q
-            if q < 0.0:
-                if t > t0:
-                    t0 = t
-            elif t < t1:
-                t1 = t
-            if t0 >= t1:
-                return False
-    return True
-
-
-def _detour(px, py, gx, gy, ox, oy, e):
-    """The shortest path from p to g around the square of half-side ``e`` at (ox, oy): via one
-    corner or two adjacent ones. A list of points (p first, g last), or ``None``.
-
-    A segment ending at a corner crosses the square's interior exactly when its other end lies
-    strictly inside the quadrant that opens from that corner over the square."""
-    corners = ((-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0))  # counter-clockwise
-    pts = [(ox + sx * e, oy + sy * e) for sx, sy in corners]
-    from_p = [
-        not ((px - cx) * sx < 0.0 and (py - cy) * sy < 0.0)
-        for (cx, cy), (sx, sy) in zip(pts, corners, strict=True)
-    ]
-    to_g = [
-        not ((gx - cx) * sx < 0.0 and (gy - cy) * sy < 0.0)
-        for (cx, cy), (sx, sy) in zip(pts, corners, strict=True)
-    ]
-    best, best_len = None, math.inf
-    for i, (cx, cy) in enumerate(pts):
-        if not from_p[i]:
-            continue
-        a = math.hypot(cx - px, cy - py)
-        if to_g[i]:
-            length = a + math.hypot(gx - cx, gy - cy)
-            if length < best_len:
-                best, best_len = [(px, py), (cx, cy), (gx, gy)], length
-        for j in ((i + 1) % 4, (i + 3) % 4):
-            if to_g[j]:
-                dx, dy = pts[j]
-                length = a + 2 * e + math.hypot(gx - dx, gy - dy)
-                if length < best_len:
-                    best, best_len = [(px, py), (cx, cy), (dx, dy), (gx, gy)], length
-    return best
-
-
-def _along(path, distance) -> tuple[float, float]:
-    """The point ``distance`` along polyline ``path`` from its start (its end if shorter)."""
-    for (ax, ay), (bx, by) in zip(path[:-1], path[1:], strict=True):
-        seg = math.hypot(bx - ax, by - ay)
-        if seg >= distance and seg > 0.0:
-            k = distance / seg
-            return (ax + k * (bx - ax), ay + k * (by - ay))
-        distance -= seg
-    return path[-1]
-
-
-def _add(a, b) -> tuple[float, float]:
-    return (a[0] + b[0], a[1] + b[1])
+        return along(path, lookahead)
 
 
 _FLAG_BITS = tuple(tuple(bool(k >> i & 1) for i in range(4)) for k in range(16))
