@@ -17,7 +17,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from repro.worlds import fastpath, soccer_control
-from repro.worlds.soccer import ACTIONS, SoccerParams, SoccerWorld, _wrap
+from repro.worlds.soccer import ACTIONS, SoccerParams, SoccerWorld, wrap_angle
 from repro.worlds.soccer_control import compiled_controllers
 
 READINGS = ("push", "position")
@@ -32,7 +32,7 @@ def test_make_builds_the_compiled_period_and_episodes_use_it():
 
 def _python(world, action, px, py, bx, by, tx, ty, angle):
     vx, vy, heading = world._control(action, px, py, bx, by, tx, ty)
-    return vx, vy, angle + _wrap(heading - angle)
+    return vx, vy, angle + wrap_angle(heading - angle)
 
 
 def _world(reading):
@@ -87,8 +87,8 @@ def test_the_c_controllers_agree_on_degenerate_scenes(reading):
 def test_the_c_wrap_is_pythons_float_remainder(a):
     from repro.worlds import _soccer_period
 
-    assert math.copysign(1.0, _soccer_period.wrap(a)) == math.copysign(1.0, _wrap(a))
-    assert _soccer_period.wrap(a) == _wrap(a)
+    assert math.copysign(1.0, _soccer_period.wrap(a)) == math.copysign(1.0, wrap_angle(a))
+    assert _soccer_period.wrap(a) == wrap_angle(a)
 
 
 def _positions(episode):

@@ -692,7 +692,8 @@ static PyObject *module_steps(PyObject *m, PyObject *args)
 }
 
 static PyMethodDef module_methods[] = {
-    {"wrap", module_wrap, METH_O, "wrap(a): the angle a wrapped to [-pi, pi), as _wrap."},
+    {"wrap", module_wrap, METH_O,
+     "wrap(a): the angle a wrapped to [-pi, pi), as soccer_control.wrap_angle."},
     {"steps", module_steps, METH_VARARGS,
      "steps(space, step, dt, n): call cpSpaceStep (address step) on the cpSpace at address "
      "space n times with dt seconds, no Python between substeps: the bare physics floor a "

@@ -19,9 +19,9 @@ from repro.worlds.soccer_control import (  # noqa: F401 - the actions are part o
     TO_GOAL,
     TO_TEAMMATE,
     SoccerControllers,
-    _angle_between,
-    _wrap,
+    angle_between,
     compiled_period,
+    wrap_angle,
 )
 
 BEHAVIORS = (
@@ -364,8 +364,8 @@ class SoccerWorld(SoccerControllers):
             math.hypot(ubx, uby),
             math.hypot(ugx, ugy),
             math.hypot(utx, uty),
-            _angle_between(ubx, uby, ugx, ugy),
-            _angle_between(ubx, uby, utx, uty),
+            angle_between(ubx, uby, ugx, ugy),
+            angle_between(ubx, uby, utx, uty),
         )
 
     def goals(self, frame: Frame) -> np.ndarray:
@@ -449,7 +449,7 @@ class SoccerWorld(SoccerControllers):
             for target in ((tgx, tgy), (tx, ty)):
                 ux, uy = self._push_direction(bx, by, *target, dx, dy)
                 # angle still to go round the ball to reach the staging point behind it
-                cost.append(abs(_wrap(math.atan2(-uy, -ux) - math.atan2(dy - by, dx - bx))))
+                cost.append(abs(wrap_angle(math.atan2(-uy, -ux) - math.atan2(dy - by, dx - bx))))
             phase = 1 if cost[0] <= cost[1] else 2
         return (BALL_TO_GOAL if phase == 1 else BALL_TO_TEAMMATE), phase
 
@@ -580,7 +580,7 @@ class SoccerEpisode:
             vx, vy, heading = w._control(action, px, py, bx, by, tx, ty)
             # the gear turns the shorter way: keep the commanded angle near the body's
             angle = self._angle[0]
-            self._drive.command(vx, vy, angle + _wrap(heading - angle))
+            self._drive.command(vx, vy, angle + wrap_angle(heading - angle))
 
     def state(self) -> tuple[float, ...]:
         """The state variables now, the floats of ``world.state_vars(self.frame())`` as a

@@ -23,12 +23,12 @@ ACTIONS = ("to_goal", "to_teammate", "ball_to_goal", "ball_to_teammate")
 TO_GOAL, TO_TEAMMATE, BALL_TO_GOAL, BALL_TO_TEAMMATE = range(4)
 
 
-def _wrap(a: float) -> float:
+def wrap_angle(a: float) -> float:
     """Angle ``a`` wrapped to [-pi, pi)."""
     return (a + math.pi) % (2.0 * math.pi) - math.pi
 
 
-def _angle_between(ux: float, uy: float, vx: float, vy: float) -> float:
+def angle_between(ux: float, uy: float, vx: float, vy: float) -> float:
     """Absolute angle in [0, pi] between vectors u and v (0 when either is zero)."""
     return abs(math.atan2(ux * vy - uy * vx, ux * vx + uy * vy))
 
@@ -207,7 +207,7 @@ class SoccerControllers:
         ux, uy = self._push_direction(bx, by, gx, gy, px, py)
         ux, uy = self._clear_of(bx, by, ux, uy, ox, oy)
         wx, wy = px - bx, py - by
-        delta = _wrap(math.atan2(-uy, -ux) - math.atan2(wy, wx))
+        delta = wrap_angle(math.atan2(-uy, -ux) - math.atan2(wy, wx))
         reach = p.robot_radius + p.ball_radius + p.approach_gap
         return abs(delta) <= p.push_tolerance and math.hypot(wx, wy) <= reach + p.orbit_gap
 
@@ -223,7 +223,7 @@ class SoccerControllers:
         reach = contact + p.approach_gap
         wx, wy = px - bx, py - by
         dist = math.hypot(wx, wy)
-        delta = _wrap(math.atan2(-uy, -ux) - math.atan2(wy, wx))
+        delta = wrap_angle(math.atan2(-uy, -ux) - math.atan2(wy, wx))
         if self._position and abs(delta) <= p.push_tolerance and dist <= reach + p.orbit_gap:
             # behind the ball: settle on the staging point (never nearer the ball than it)
             qx, qy = self._clamp(bx - ux * reach, by - uy * reach)
@@ -327,7 +327,7 @@ def _probe_compiled(world) -> None:
             angle = rng.uniform(-7.0, 7.0)
             for a in range(len(ACTIONS)):
                 vx, vy, heading = twin._control(a, px, py, bx, by, tx, ty)
-                want = (vx, vy, angle + _wrap(heading - angle))
+                want = (vx, vy, angle + wrap_angle(heading - angle))
                 got = c.control(a, px, py, bx, by, tx, ty, angle)
                 if got != want:
                     raise AssertionError(f"action {a} at {(px, py, bx, by, tx, ty)}: C gives "
