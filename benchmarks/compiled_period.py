@@ -20,8 +20,8 @@ from pathlib import Path
 
 import numpy as np
 
-from repro.experiment.protocol import load_protocol
-from repro.experiment.trial import run_trial
+from repro.pipeline.protocol import load_protocol
+from repro.pipeline.trial import run_trial
 from repro.worlds import soccer, tabletop
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -21,8 +21,8 @@ import cProfile
 import pstats
 from pathlib import Path
 
-from repro.experiment.protocol import load_protocol
-from repro.experiment.trial import run_trial
+from repro.pipeline.protocol import load_protocol
+from repro.pipeline.trial import run_trial
 from repro.worlds import fastpath
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -72,9 +72,9 @@ def breakdown(st: pstats.Stats) -> list[tuple[str, float]]:
         ("planning", _cum(st, _in("learning/learners.py", "plan"))),
         ("recognition and observation",
          _own(st, _in("recognition.py")) + _own(st, _in("recognizers.py"))
-         + _own(st, _in("observation.py")) + _cum(st, _in("experiment/sources.py", "next"))),
+         + _own(st, _in("observation.py")) + _cum(st, _in("pipeline/sources.py", "next"))),
         ("evaluation and trial bookkeeping (own time)",
-         _own(st, _in("experiment/evaluation.py")) + _own(st, _in("experiment/trial.py"))),
+         _own(st, _in("pipeline/evaluation.py")) + _own(st, _in("pipeline/trial.py"))),
     ]
     return rows
 

@@ -3,7 +3,8 @@ Recognition based on Value System", from running code.
 
 Layout: ``repro.learning`` (the method and its variants behind registries, no physics),
 ``repro.worlds`` (pymunk worlds, no learning), ``repro.envs`` (the worlds as Gymnasium
-environments), ``repro.experiment`` (protocols, trials, evaluation, runner),
+environments), ``repro.pipeline`` (protocol, rollouts, evaluation, trial, runner), ``repro.studies``
+(ablations, baselines, mechanisms, recognition of files),
 ``repro.analysis`` (tables, figures, claims), ``repro.play`` (a person demonstrates) and
 ``repro.cli`` (parses and delegates). ``repro.schema`` holds what crosses them as data.
 """

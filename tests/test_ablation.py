@@ -59,8 +59,8 @@ def test_a_bad_variant_is_reported_before_anything_runs(tmp_path):
 
 
 def test_mechanisms_of_saved_learners(tmp_path):
-    from repro.experiment.mechanisms import observed_q_table
-    from repro.experiment.recognize import load_models
+    from repro.pipeline.models import load_models
+    from repro.studies.mechanisms import observed_q_table
 
     (tmp_path / "tiny.yaml").write_text(BASE.replace("episodes: 4", "episodes: 8"))
     out = tmp_path / "run"
@@ -87,8 +87,8 @@ def test_mechanisms_of_saved_learners(tmp_path):
 
 
 def test_random_exploration_success_at_the_extremes():
-    from repro.experiment.difficulty import random_exploration_success
-    from repro.experiment.protocol import protocol_from_data
+    from repro.pipeline.protocol import protocol_from_data
+    from repro.studies.difficulty import random_exploration_success
 
     def rate(goal_radius, steps):
         proto = protocol_from_data({

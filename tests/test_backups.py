@@ -48,7 +48,7 @@ def test_augmented_backup_three_state_chain_fixed_point(c):
     np.testing.assert_allclose(m.combined_value([0, 1, m.goal]), [9 / 11, 1.0, 1.0], atol=1e-11)
     assert list(m.backup.gate(m)) == [True, True, False]
     # The course's measure: both states with an observed chain (0 and 1) have the gate open.
-    from repro.experiment.mechanisms import successor_observation
+    from repro.studies.mechanisms import successor_observation
 
     weight, decided = successor_observation(m)
     assert np.isnan(weight) and decided == 1.0
@@ -211,7 +211,7 @@ def test_gate_that_cycles_still_ends_planning(seed):
 
 
 def test_successor_terms_and_the_share_observation_decides_by_hand():
-    from repro.experiment.mechanisms import successor_observation
+    from repro.studies.mechanisms import successor_observation
 
     # Own: (0, a0) -> 1 three times and -> 0 once; (1, a0) -> 1 once. eta = 1/2, n = N[s,a,s'].
     # Observed chain 0 -> 1 -> goal paid 1: V^o = [0.9, 1, 0]. V set by hand to [0.5, 0.2, 0].

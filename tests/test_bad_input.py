@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 
 from repro.cli import main
 from repro.errors import ReproError
-from repro.experiment.protocol import Protocol, load_protocol
+from repro.pipeline.protocol import Protocol, load_protocol
 
 BASE = "name: t\nworld: {name: soccer}\nepisodes: 3\nseeds: 1\n"
 
@@ -134,8 +134,8 @@ DEMOS = {
 
 @pytest.fixture(scope="module")
 def models_file(tmp_path_factory):
-    from repro.experiment.protocol import protocol_from_data
-    from repro.experiment.runner import run_protocol
+    from repro.pipeline.protocol import protocol_from_data
+    from repro.pipeline.runner import run_protocol
 
     out = tmp_path_factory.mktemp("m") / "run"
     proto = protocol_from_data({

@@ -166,8 +166,8 @@ DEMOS = {
 
 @pytest.fixture(scope="module")
 def models_file(tmp_path_factory):
-    from repro.experiment.protocol import protocol_from_data
-    from repro.experiment.runner import run_protocol
+    from repro.pipeline.protocol import protocol_from_data
+    from repro.pipeline.runner import run_protocol
 
     out = tmp_path_factory.mktemp("m") / "run"
     proto = protocol_from_data({
@@ -202,8 +202,8 @@ def test_a_missing_or_foreign_models_file_is_one_line_without_numpy_advice(tmp_p
 
 def test_recognize_says_none_when_no_value_rises_and_ends_with_a_summary(tmp_path):
     """A learner with all-zero values (no episode reached a goal) recognizes nothing."""
-    from repro.experiment.protocol import protocol_from_data
-    from repro.experiment.runner import run_protocol
+    from repro.pipeline.protocol import protocol_from_data
+    from repro.pipeline.runner import run_protocol
 
     out = tmp_path / "run"
     proto = protocol_from_data({

@@ -15,10 +15,10 @@ import pytest
 
 distributed = pytest.importorskip("distributed")  # the optional extra; make test installs it
 
-from repro.experiment.executors import ROLLOUT_KEY_PREFIX  # noqa: E402
-from repro.experiment.protocol import protocol_from_data  # noqa: E402
-from repro.experiment.runner import ResultsDir, run_protocol  # noqa: E402
-from repro.experiment.trial import run_trial  # noqa: E402
+from repro.pipeline.executors import ROLLOUT_KEY_PREFIX  # noqa: E402
+from repro.pipeline.protocol import protocol_from_data  # noqa: E402
+from repro.pipeline.runner import ResultsDir, run_protocol  # noqa: E402
+from repro.pipeline.trial import run_trial  # noqa: E402
 
 DATA = {
     "name": "tiny-dask", "world": {"name": "soccer"}, "behaviors": ["approach_goal", "shoot"],
@@ -99,7 +99,7 @@ def test_a_killed_worker_loses_and_duplicates_no_trial(local_run, cluster, tmp_p
 
 def test_unreachable_scheduler_is_one_clear_error(tmp_path, monkeypatch):
     from repro.errors import ReproError
-    from repro.experiment import executors
+    from repro.pipeline import executors
 
     monkeypatch.setattr(executors, "CONNECT_TIMEOUT", 2)
     with pytest.raises(ReproError) as info:
@@ -159,7 +159,7 @@ def test_the_local_clusters_workers_log_nothing_below_critical():
     # logged at ERROR with a traceback, once broke the one-line stop message.
     import logging
 
-    from repro.experiment.executors import local_cluster
+    from repro.pipeline.executors import local_cluster
 
     def levels():
         return {name: logging.getLogger(name).getEffectiveLevel()

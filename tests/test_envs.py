@@ -12,8 +12,8 @@ from gymnasium.error import InvalidAction, ResetNeeded
 from gymnasium.utils.env_checker import check_env
 
 import repro.envs
-from repro.experiment.trial import hold as trial_hold
 from repro.learning import BehaviorModule, Quantizer
+from repro.pipeline.trial import hold as trial_hold
 from repro.worlds import Placement, make_world, render
 
 gym.register_envs(repro.envs)
@@ -89,7 +89,7 @@ def test_transitions_and_goal_flags_equal_the_worlds_rollout(world_name, behavio
 
 
 def test_hold_until_change_is_the_learners_hold():
-    """Each step with ``hold="until_change"`` equals ``repro.experiment.trial.hold`` with a
+    """Each step with ``hold="until_change"`` equals ``repro.pipeline.trial.hold`` with a
     ``BehaviorModule`` over the same variables and bins (an independent binning and loop)."""
     world = make_world("soccer")
     col = 3  # shoot

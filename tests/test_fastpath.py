@@ -36,8 +36,8 @@ seeds: 1
 # the trial returned (metrics and traces as their repr, model arrays as raw bytes).
 TRIAL = textwrap.dedent("""\
     import hashlib, sys
-    from repro.experiment.protocol import load_protocol
-    from repro.experiment.trial import run_trial
+    from repro.pipeline.protocol import load_protocol
+    from repro.pipeline.trial import run_trial
     from repro.worlds import fastpath, make_world
     proto = load_protocol(sys.argv[1])
     world = make_world(proto.world.name)

@@ -15,10 +15,11 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from repro.experiment.components import build_learner
-from repro.experiment.evaluation import EvaluationSetup, GreedyPolicy, greedy_rollout, hold
-from repro.experiment.protocol import load_protocol
 from repro.learning import Quantizer
+from repro.pipeline.components import build_learner
+from repro.pipeline.evaluation import EvaluationSetup
+from repro.pipeline.protocol import load_protocol
+from repro.pipeline.rollouts import GreedyPolicy, greedy_rollout, hold
 from repro.worlds import advancer, make_world, state_reader
 from repro.worlds.base import Placement
 

@@ -15,9 +15,10 @@ import pytest
 os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
 import pygame  # noqa: E402 - the optional extra play, which `make` installs
 
-from repro.experiment.live import recognition_trace  # noqa: E402
-from repro.experiment.recognize import load_models, recognize  # noqa: E402
+from repro.pipeline.models import load_models  # noqa: E402
 from repro.play import play  # noqa: E402
+from repro.studies.live import recognition_trace  # noqa: E402
+from repro.studies.recognize import recognize  # noqa: E402
 from repro.worlds import Command, demofile, make_world  # noqa: E402
 from repro.worlds.expert import demonstrate  # noqa: E402
 from repro.worlds.render import RecognitionPanel, save_panel_gif, save_panel_png  # noqa: E402

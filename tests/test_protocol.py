@@ -6,7 +6,7 @@ import pytest
 from pydantic import ValidationError
 
 from repro.errors import ReproError
-from repro.experiment.protocol import load_protocol, protocol_from_data
+from repro.pipeline.protocol import load_protocol, protocol_from_data
 
 GOOD = """\
 # a small soccer protocol

@@ -11,7 +11,7 @@ import pytest
 from click.testing import CliRunner
 
 from repro.cli import main
-from repro.experiment.protocol import load_protocol
+from repro.pipeline.protocol import load_protocol
 from repro.worlds import demofile, make_world
 from repro.worlds.expert import demonstrate_all
 

@@ -9,11 +9,11 @@ from click.testing import CliRunner
 from tinyprotocols import tiny_soccer
 
 from repro.cli import main
-from repro.experiment.protocol import protocol_from_data
-from repro.experiment.trial import run_trial
 from repro.learning.learners import LEARNER_KINDS, module_from_state
 from repro.learning.observation import OBSERVATION_RULES
 from repro.learning.recognizers import RECOGNIZERS, VALUE_READINGS
+from repro.pipeline.protocol import protocol_from_data
+from repro.pipeline.trial import run_trial
 
 
 def tiny(**learner):

@@ -327,7 +327,7 @@ def test_a_signal_during_a_trial_save_lands_after_the_files_are_written():
     import signal as sig
 
     from repro.errors import StopSignal
-    from repro.experiment.runner import _signals_held, _stop_signals
+    from repro.pipeline.runner import _signals_held, _stop_signals
 
     written = []
     with pytest.raises(StopSignal):

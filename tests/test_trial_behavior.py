@@ -22,10 +22,10 @@ import gridworld_world as gw
 import numpy as np
 import pytest
 
-from repro.experiment import seeds
-from repro.experiment.protocol import protocol_from_data
-from repro.experiment.trial import run_trial
 from repro.learning import BehaviorModule
+from repro.pipeline import seeds
+from repro.pipeline.protocol import protocol_from_data
+from repro.pipeline.trial import run_trial
 
 GRID = {
     "name": "grid-behavior", "world": {"name": "grid"},
@@ -489,8 +489,8 @@ def test_learning_course_replays_the_trial_and_finds_the_first_paid_episode(tmp_
     # each module was first paid is checked against the world's own journal of that learning.
     import csv
 
-    from repro.experiment.mechanisms import learning_course
-    from repro.experiment.runner import run_protocol
+    from repro.pipeline.runner import run_protocol
+    from repro.studies.mechanisms import learning_course
 
     protocol = protocol_from_data({**GRID, "episodes": 30})
     out = tmp_path / "grid"

@@ -7,9 +7,9 @@ import numpy as np
 import yaml
 from tinyprotocols import tiny_soccer
 
-from repro.experiment.protocol import protocol_from_data
-from repro.experiment.trial import run_trial
 from repro.learning import BehaviorModule
+from repro.pipeline.protocol import protocol_from_data
+from repro.pipeline.trial import run_trial
 
 
 def test_saved_values_are_planned_with_the_saved_observed_values():

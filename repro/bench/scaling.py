@@ -17,8 +17,8 @@ from pathlib import Path
 
 import numpy as np
 
-from repro.experiment.protocol import load_protocol
-from repro.experiment.trial import run_trial
+from repro.pipeline.protocol import load_protocol
+from repro.pipeline.trial import run_trial
 
 PROTOCOLS = Path(__file__).resolve().parents[2] / "protocols"
 ALL_BEHAVIORS = ("approach_goal", "approach_ball", "approach_teammate", "shoot", "pass")
@@ -63,7 +63,7 @@ def paper_trial_seconds() -> float:
 def study_seconds(jobs: int, executor: str, seeds: int = 2) -> float:
     """Wall seconds of the base study (both conditions, ``seeds`` seeds) on ``jobs`` workers of
     ``executor`` (``local`` or ``dask-local``), start-up of the workers included."""
-    from repro.experiment.runner import run_protocol
+    from repro.pipeline.runner import run_protocol
 
     proto = _protocol(BASE["episodes"], BASE["placements"], BASE["behaviors"], seeds)
     with tempfile.TemporaryDirectory() as tmp:

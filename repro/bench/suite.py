@@ -13,9 +13,9 @@ from pathlib import Path
 
 from repro.bench.planning import planning_benchmark
 from repro.bench.worlds import world_benchmark
-from repro.experiment.components import build_learner
-from repro.experiment.evaluation import EvaluationSetup, Evaluator
-from repro.experiment.protocol import load_protocol
+from repro.pipeline.components import build_learner
+from repro.pipeline.evaluation import EvaluationSetup, Evaluator
+from repro.pipeline.protocol import load_protocol
 
 PROTOCOLS = Path(__file__).resolve().parents[2] / "protocols"
 
@@ -48,7 +48,7 @@ def workers_benchmark(jobs: int = 2, episodes: int | None = None,
     """Wall seconds of the soccer quick protocol (as it is, or cut to ``episodes`` and
     ``seeds``) on one worker and on ``jobs`` workers, and the speed-up; the pool's start-up
     is included."""
-    from repro.experiment.runner import run_protocol
+    from repro.pipeline.runner import run_protocol
 
     cut = [f"episodes={episodes}"] * (episodes is not None) + [f"seeds={seeds}"] * (
         seeds is not None)

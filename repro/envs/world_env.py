@@ -212,7 +212,7 @@ class WorldEnv(gym.Env):
         steps_left = self.world.episode_steps - self._elapsed
         s_start = self.binned_state(self.world.state_vars(self._frame))
         periods = 0
-        # The learner's hold (repro.experiment.trial.hold), period by period.
+        # The learner's hold (repro.pipeline.trial.hold), period by period.
         while True:
             latched |= self._episode.step(action, stop_on=col)
             periods += 1

@@ -26,8 +26,8 @@ def play(world_name: str, models: str | os.PathLike | None = None,
 
     recognizer = None
     if models is not None:
-        from repro.experiment.live import LiveRecognizer
-        from repro.experiment.recognize import load_models
+        from repro.pipeline.models import load_models
+        from repro.studies.live import LiveRecognizer
 
         world, modules, settings = load_models(models)
         if world.name != world_name:

@@ -91,7 +91,7 @@ def run_window(session: PlaySession, recognizer=None, realtime: bool = True,
                log: Callable[[str], None] = print) -> list:
     """Run the window until the person quits; returns the kept demonstrations.
 
-    ``recognizer``: a ``repro.experiment.live.LiveRecognizer`` for the live panel, or None.
+    ``recognizer``: a ``repro.studies.live.LiveRecognizer`` for the live panel, or None.
     ``script(period, session)``, when given, is called at the start of every period, before the
     events are read: a test posts its scripted events there (``pygame.event.post``).
     ``realtime=False`` runs as fast as it can (tests)."""

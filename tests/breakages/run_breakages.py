@@ -29,10 +29,10 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
 TESTS = ["tests/test_trial_behavior.py"]
-TRIAL = "repro/experiment/trial.py"
-EVALUATION = "repro/experiment/evaluation.py"
-COMPONENTS = "repro/experiment/components.py"
-SOURCES = "repro/experiment/sources.py"
+TRIAL = "repro/pipeline/trial.py"
+EVALUATION = "repro/pipeline/evaluation.py"
+COMPONENTS = "repro/pipeline/components.py"
+SOURCES = "repro/pipeline/sources.py"
 LEARNERS = "repro/learning/learners.py"
 
 

@@ -23,9 +23,9 @@ from pathlib import Path
 
 from repro import fileio as storage
 from repro.errors import Interrupted, ReproError, StopSignal, Terminated
-from repro.experiment import executors
-from repro.experiment.protocol import Protocol
-from repro.experiment.trial import TrialResult, evaluation_points
+from repro.pipeline import executors
+from repro.pipeline.protocol import Protocol
+from repro.pipeline.trial import TrialResult, evaluation_points
 from repro.schema import METRIC_COLUMNS, TRACE_COLUMNS, recognizer_columns
 
 # What a run writes at the top of its directory (besides identity.json and protocol.yaml);

@@ -20,11 +20,11 @@ import numpy as np
 from repro.analysis.ablation import ablation_rows
 from repro.analysis.tables import read_metrics
 from repro.errors import ReproError
-from repro.experiment.ablation import load_ablation
-from repro.experiment.components import build_recognition
-from repro.experiment.evaluation import EvaluationSetup, Evaluator
-from repro.experiment.protocol import load_protocol
-from repro.experiment.recognize import load_models
+from repro.pipeline.components import build_recognition
+from repro.pipeline.evaluation import EvaluationSetup, Evaluator
+from repro.pipeline.models import load_models
+from repro.pipeline.protocol import load_protocol
+from repro.studies.ablation import load_ablation
 
 NOISE_FACTORS = (1.0, 2.0, 4.0)
 NOISY_DEMOS = 6  # test demonstrations per behavior for the noise columns

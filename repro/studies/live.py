@@ -56,8 +56,8 @@ def recognition_trace(modules: Sequence, world: World, frames: Sequence[Frame],
     given. The behavior recognized at frame t is, among the modules with ``g_t`` above the
     threshold, the one with the highest ``g_t``, then the most steps above the threshold so
     far, then the first in module order; ``None`` when no module is above it."""
-    from repro.experiment.components import build_recognition
-    from repro.experiment.recognize import recognition_settings
+    from repro.pipeline.components import build_recognition
+    from repro.studies.recognize import recognition_settings
 
     recog = build_recognition(recognition_settings(settings, method, value))
     names = [b.name for b in world.behaviors]
@@ -109,7 +109,7 @@ class LiveRecognizer:
 
 
 def _models_trace(models_path, demo: Demonstration, method=None, value=None):
-    from repro.experiment.recognize import load_models
+    from repro.pipeline.models import load_models
 
     world, modules, settings = load_models(models_path)
     if demo.world != world.name:

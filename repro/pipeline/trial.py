@@ -5,7 +5,7 @@ worker or in a test. The loop follows the paper's protocol (section III-A): a co
 of phases (learn N own episodes, or observe N demonstrations), repeated until ``episodes``
 episodes of either kind have passed, with an evaluation at episode 0 and after every loop.
 What learns, what it watches and how it recognizes are built by name from the protocol
-(``repro.experiment.components``); the loop only calls their interfaces.
+(``repro.pipeline.components``); the loop only calls their interfaces.
 """
 
 from __future__ import annotations
@@ -15,18 +15,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from repro.experiment import seeds
-from repro.experiment.components import build_learner, build_recognition, build_source
-from repro.experiment.evaluation import (
-    EvaluationSetup,
-    Evaluator,
-    RolloutMap,
-    diagnostics,
-    hold,
-)
-from repro.experiment.protocol import Protocol
-from repro.experiment.recognize import model_arrays
 from repro.learning.learners import Learner
+from repro.pipeline import seeds
+from repro.pipeline.components import build_learner, build_recognition, build_source
+from repro.pipeline.evaluation import EvaluationSetup, Evaluator, diagnostics
+from repro.pipeline.models import model_arrays
+from repro.pipeline.protocol import Protocol
+from repro.pipeline.rollouts import RolloutMap, hold
 
 
 @dataclass

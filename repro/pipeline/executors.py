@@ -17,8 +17,8 @@ from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 
 from repro.errors import ReproError
-from repro.experiment.protocol import Protocol
-from repro.experiment.trial import TrialResult, run_trial
+from repro.pipeline.protocol import Protocol
+from repro.pipeline.trial import TrialResult, run_trial
 
 WORKER_RETRIES = 2  # times a trial is resubmitted after its worker process died
 CONNECT_TIMEOUT = 30  # seconds to reach a Dask scheduler before giving up

@@ -2,66 +2,23 @@
 
 from __future__ import annotations
 
-import json
 import os
-import zipfile
 from typing import TYPE_CHECKING
 
 import numpy as np
 
-from repro.errors import ReproError
-from repro.learning import BehaviorModule
-from repro.learning.learners import module_from_state
-from repro.worlds import make_world
+from repro.pipeline.models import load_models
 from repro.worlds.demofile import read as read_demos
 
 if TYPE_CHECKING:
-    from repro.experiment.protocol import RecognitionSpec
-
-META = "_meta"
-
-
-def model_arrays(modules: list[BehaviorModule], world_name: str, world_params: dict,
-                 recognition: dict) -> dict[str, np.ndarray]:
-    """Everything needed to rebuild ``modules`` and recognize with them, as named arrays."""
-    arrays = {}
-    for m in modules:
-        for k, v in m.state_dict().items():
-            arrays[f"{m.name}/{k}"] = v
-    arrays[f"{META}/info"] = np.array(json.dumps({
-        "world": world_name, "world_params": world_params,
-        "behaviors": [m.name for m in modules], "recognition": recognition,
-    }, sort_keys=True))
-    return arrays
-
-
-def load_models(path: str | os.PathLike):
-    """(world, modules, recognition settings) from a ``models/<condition>-seed<k>.npz``."""
-    name = str(path)
-    try:
-        with np.load(path, allow_pickle=False) as data:
-            arrays = {k: data[k] for k in data.files}
-    except (OSError, ValueError, EOFError, zipfile.BadZipFile) as exc:
-        raise ReproError(f"not a models file written by repro run ({exc})", name) from None
-    try:
-        info = json.loads(str(arrays[f"{META}/info"]))
-        world = make_world(info["world"], info["world_params"])
-        modules = []
-        for b in info["behaviors"]:
-            prefix = f"{b}/"
-            modules.append(module_from_state(
-                {k[len(prefix):]: v for k, v in arrays.items() if k.startswith(prefix)}))
-    except (KeyError, ValueError, TypeError) as exc:
-        raise ReproError(f"models file is incomplete or damaged ({exc})", name) from None
-    return world, modules, info["recognition"]
-
+    from repro.pipeline.protocol import RecognitionSpec
 
 def recognition_settings(stored: dict, method: str | None = None,
                          value: str | None = None) -> RecognitionSpec:
     """The recognition settings a models file was trained with (older files hold only beta, g0
     and threshold: the other keys take their defaults), with ``method``/``value`` replaced
     when given."""
-    from repro.experiment.protocol import RecognitionSpec
+    from repro.pipeline.protocol import RecognitionSpec
 
     data = {k: v for k, v in dict(stored).items() if k in RecognitionSpec.model_fields}
     data.update({k: v for k, v in (("method", method), ("value", value)) if v is not None})
@@ -76,7 +33,7 @@ def recognize(models_path: str | os.PathLike, demos_path: str | os.PathLike,
     when no behavior is ever above the threshold).
     ``method`` and ``value`` replace the recognizer and the value reading the models were
     trained with."""
-    from repro.experiment.components import build_recognition
+    from repro.pipeline.components import build_recognition
 
     world, modules, rec = load_models(models_path)
     recognition = build_recognition(recognition_settings(rec, method, value))

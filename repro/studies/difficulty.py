@@ -3,9 +3,10 @@ observation helps (a behavior a random learner rarely achieves gains most from w
 
 from __future__ import annotations
 
-from repro.experiment import seeds
-from repro.experiment.evaluation import EvaluationSetup, hold
-from repro.experiment.protocol import Protocol
+from repro.pipeline import seeds
+from repro.pipeline.evaluation import EvaluationSetup
+from repro.pipeline.protocol import Protocol
+from repro.pipeline.rollouts import hold
 
 
 def random_exploration_success(protocol: Protocol, seed_index: int = 0) -> dict[str, float]:

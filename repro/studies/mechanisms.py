@@ -26,13 +26,14 @@ from pathlib import Path
 import numpy as np
 
 from repro.errors import ReproError
-from repro.experiment import seeds as seed_streams
-from repro.experiment.components import build_learner, build_source
-from repro.experiment.evaluation import EvaluationSetup, GreedyPolicy, greedy_rollout
-from repro.experiment.protocol import load_protocol
-from repro.experiment.recognize import load_models, model_arrays
-from repro.experiment.trial import run_phases
 from repro.learning import BehaviorModule
+from repro.pipeline import seeds as seed_streams
+from repro.pipeline.components import build_learner, build_source
+from repro.pipeline.evaluation import EvaluationSetup
+from repro.pipeline.models import load_models, model_arrays
+from repro.pipeline.protocol import load_protocol
+from repro.pipeline.rollouts import GreedyPolicy, greedy_rollout
+from repro.pipeline.trial import run_phases
 from repro.schema import TIE_TOL
 
 

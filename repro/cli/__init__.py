@@ -108,7 +108,7 @@ def _value_readings():
 
 
 def _load(protocol_path: str, overrides: tuple[str, ...], seeds=None, episodes=None):
-    from repro.experiment.protocol import load_protocol
+    from repro.pipeline.protocol import load_protocol
 
     extra = list(overrides)
     typed = {}  # the override text -> what the user typed, for the error's blame
@@ -208,7 +208,7 @@ def run(protocol, out, seeds, episodes, jobs, overrides, force, no_plots, quiet,
     Each finished trial is saved at once; running the same command again resumes where it
     stopped. Seed k gives the same rows whatever --seeds, --jobs or completion order.
     """
-    from repro.experiment.runner import run_protocol
+    from repro.pipeline.runner import run_protocol
 
     if executor == "dask" and not scheduler:
         raise ReproError("--executor dask needs --scheduler tcp://HOST:PORT")
@@ -272,7 +272,7 @@ def ablate(ablation, out, jobs, variants, quiet):
     """Run the variants of an ABLATION file (a base protocol and named sets of --set
     overrides), each into its own results directory, and write ablation.md / ablation.csv
     comparing observation's advantage per behavior under each reading."""
-    from repro.experiment.ablation import run_ablation
+    from repro.studies.ablation import run_ablation
 
     out_dir = Path(out) if out else Path("results") / "ablations" / Path(ablation).stem
     run_ablation(ablation, out_dir, jobs=jobs or os.cpu_count() or 1, progress=not quiet,
@@ -290,7 +290,7 @@ def baselines(ablation, out, no_plots):
     """Tabulate a finished baselines study (run it first with `repro ablate ABLATION`): each
     learning rule's advantage over learning alone, and each recognizer's period rate, accuracy
     and latency, also on noisier demonstrations. Writes baselines.md, baselines.csv, figures/."""
-    from repro.experiment.baselines import run_baselines_report
+    from repro.studies.baselines import run_baselines_report
 
     out_dir = Path(out) if out else Path("results") / "baselines" / Path(ablation).stem
     path = run_baselines_report(ablation, out_dir, plots=not no_plots)
@@ -313,9 +313,9 @@ def difficulty(results_dirs, out, behaviors):
 
     from repro.analysis.ablation import difficulty_points, plot_advantage_vs_difficulty, save_figure
     from repro.analysis.plots import STYLE
-    from repro.experiment.difficulty import random_exploration_success
-    from repro.experiment.protocol import load_protocol
     from repro.fileio import atomic_write_text, csv_text
+    from repro.pipeline.protocol import load_protocol
+    from repro.studies.difficulty import random_exploration_success
 
     dirs = [Path(d) for d in results_dirs]
     for d in dirs:
@@ -363,16 +363,16 @@ def mechanisms(results_dir, condition, placements, course):
     """Measure what observation does inside the trained learners of RESULTS_DIR: how much of
     the state space V^o covers, how many greedy choices it changed, and how well the greedy
     policy on V^o alone succeeds. Writes mechanisms.csv and mechanisms.md there."""
-    from repro.experiment.mechanisms import COLUMNS, mechanisms_markdown
-    from repro.experiment.mechanisms import mechanisms as measure
     from repro.fileio import atomic_write_text, csv_text
+    from repro.studies.mechanisms import COLUMNS, mechanisms_markdown
+    from repro.studies.mechanisms import mechanisms as measure
 
     path = Path(results_dir)
     if not (path / "protocol.yaml").is_file() or not (path / "models").is_dir():
         raise ReproError("no protocol.yaml and models/ here (not a results directory)",
                          str(path))
     if course:
-        from repro.experiment.mechanisms import COURSE_COLUMNS, course_markdown, learning_course
+        from repro.studies.mechanisms import COURSE_COLUMNS, course_markdown, learning_course
 
         rows = learning_course(path, condition=condition)
         if not rows:
@@ -398,7 +398,7 @@ def mechanisms(results_dir, condition, placements, course):
 def report(results_dir):
     """Print, for each claim of the paper (C1-C6), the measured quantity with its 95% interval
     over seeds and a verdict, from the CSV files of RESULTS_DIR."""
-    from repro.experiment.runner import report as claims_report
+    from repro.pipeline.runner import report as claims_report
 
     path = Path(results_dir)
     _check_metrics_rows(path)
@@ -425,7 +425,7 @@ def report(results_dir):
 def demonstrate(world, behavior, out, seed, gif, models, as_json, overrides):
     """Run the scripted expert for BEHAVIOR of WORLD from every evaluation placement, write
     the demonstrations (JSON Lines) and print the expert's success rate."""
-    from repro.experiment.protocol import world_from_overrides
+    from repro.pipeline.protocol import world_from_overrides
     from repro.worlds import demofile
     from repro.worlds.expert import demonstrate_all
 
@@ -439,13 +439,13 @@ def demonstrate(world, behavior, out, seed, gif, models, as_json, overrides):
     if gif:
         _check_output_file(gif, "--gif")
     if models:
-        from repro.experiment.recognize import load_models
+        from repro.pipeline.models import load_models
 
         load_models(models)  # a bad models file is refused before anything is written
     demos = demonstrate_all(w, names.index(behavior), seed=seed)
     demofile.write(out, demos)
     if gif and models:
-        from repro.experiment.live import save_recognition_gif
+        from repro.studies.live import save_recognition_gif
 
         save_recognition_gif(models, demos[0], gif)
     elif gif:
@@ -479,7 +479,7 @@ def recognize(models, demos, as_json, method, value, gif):
     (a models/<condition>-seed<k>.npz of a run): which behavior's value rises along each."""
     import zipfile
 
-    from repro.experiment.recognize import recognize as run_recognition
+    from repro.studies.recognize import recognize as run_recognition
 
     if not Path(models).is_file():
         raise ReproError("no such models file (expected models/<condition>-seed<k>.npz of a "
@@ -491,7 +491,7 @@ def recognize(models, demos, as_json, method, value, gif):
         _check_output_file(gif, "--gif")
     results = run_recognition(models, demos, method=method, value=value)
     if gif:
-        from repro.experiment.live import save_recognition_gif
+        from repro.studies.live import save_recognition_gif
         from repro.worlds.demofile import read as read_demos
 
         save_recognition_gif(models, read_demos(demos)[0], gif, method=method, value=value)
@@ -556,6 +556,3 @@ def play(world, models, out, seed, behavior):
                     log=click.echo)
     click.echo(f"{len(kept)} demonstration(s) kept" + (f" in {out}" if out and kept else ""))
 
-
-if __name__ == "__main__":  # pragma: no cover
-    main()

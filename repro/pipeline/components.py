@@ -7,12 +7,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from repro.experiment.evaluation import EvaluationSetup
-from repro.experiment.protocol import Protocol, RecognitionSpec
-from repro.experiment.sources import SOURCES
 from repro.learning.learners import LEARNER_KINDS, Learner
 from repro.learning.observation import OBSERVATION_RULES
 from repro.learning.recognizers import RECOGNIZERS, VALUE_READINGS, Recognition
+from repro.pipeline.evaluation import EvaluationSetup
+from repro.pipeline.protocol import Protocol, RecognitionSpec
+from repro.pipeline.sources import SOURCES
 
 
 def build_recognition(spec: RecognitionSpec, method: str | None = None) -> Recognition:

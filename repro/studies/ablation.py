@@ -24,7 +24,7 @@ from typing import Annotated
 from pydantic import BeforeValidator, Field, ValidationError
 
 from repro.errors import ReproError
-from repro.experiment.protocol import (
+from repro.pipeline.protocol import (
     Protocol,
     _as_tuple,
     _Model,
@@ -84,7 +84,7 @@ def _reuse_identical(protocol: Protocol, target: Path, root: Path) -> None:
     runs are copied, and the runner still checks each file's identity before it skips a trial."""
     if (target / "trials").is_dir() and any((target / "trials").iterdir()):
         return
-    from repro.experiment.runner import trial_keys
+    from repro.pipeline.runner import trial_keys
 
     ident = protocol.identity()
     # Every study under the results folder that holds ``root`` (e.g. results/), nearest first.
@@ -115,7 +115,7 @@ def run_ablation(path: str | os.PathLike, out: Path, jobs: int = 1, progress: bo
     """Run every variant (or those named) into ``out/<variant>/``, then the side-by-side
     tables and figures. Returns ``out``."""
     from repro.analysis.ablation import write_ablation
-    from repro.experiment.runner import run_protocol
+    from repro.pipeline.runner import run_protocol
 
     spec, protocols = load_ablation(path)
     chosen = variants or list(protocols)
