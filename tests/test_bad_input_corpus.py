@@ -1,4 +1,4 @@
-"""The bad inputs of issue 16 and the like: protocols that parse but would crash, hang or mean
+"""Bad inputs: protocols that parse but would crash, hang or mean
 nothing; output paths that cannot be written; demonstration, models and results files that
 would mislead. Every one: exit 2, one line ``repro: error: ...``, no traceback, nothing
 written."""

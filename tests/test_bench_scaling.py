@@ -13,7 +13,7 @@ from repro.bench import scaling
 def test_growth_exponent_recovers_a_power_law():
     # 3 * n**2 at n = 1, 2, 4: slope 2 on log-log axes, whatever the constant
     assert scaling.growth_exponent([1, 2, 4], [3, 12, 48]) == pytest.approx(2.0)
-    # sqrt growth from noisy-free points at the sizes
+    # sqrt growth from noise-free points at the measured sizes
     sizes = [150, 300, 600]
     assert scaling.growth_exponent(sizes, [math.sqrt(n) for n in sizes]) == pytest.approx(0.5)
 

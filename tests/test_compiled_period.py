@@ -1,4 +1,4 @@
-"""The soccer period in C (repro/worlds/_soccer_period.c) changes speed only (issue 17).
+"""The soccer period in C (repro/worlds/_soccer_period.c) changes speed only.
 
 The Python controllers and episode are the reference: the C controllers must give their
 doubles on any scene (hypothesis, and the degenerate scenes each branch guards against), and

@@ -1,4 +1,4 @@
-"""The evaluation's fast macro-step changes speed only (issue 17).
+"""The evaluation's fast macro-step changes speed only.
 
 ``Episode.advance`` must run the same physics as ``step`` and stop at the same substep,
 ``Episode.state`` must give the floats of ``state_vars(frame())``, the soccer arc test's

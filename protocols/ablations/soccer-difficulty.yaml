@@ -1,4 +1,4 @@
-# Issue 12, part 3: the paper's explanation of where observation pays, tested inside soccer.
+# The paper's explanation of where observation pays, tested inside soccer.
 # Random exploration is made rarer step by step (shorter learning episodes, a narrower goal
 # mouth) under both readings of the ball actions, until it never shoots or passes on the
 # evaluation set; every point is a reduced study of 5 seeds per condition (150 episodes, every

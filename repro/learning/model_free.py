@@ -1,6 +1,6 @@
 """Model-free learners with the ``BehaviorModule`` interface: tabular Q-learning and Dyna-Q.
 
-The baselines of issue 15: what the paper's model-based modules (Takahashi, Tamura & Asada,
+The model-free baselines: what the paper's model-based modules (Takahashi, Tamura & Asada,
 section II-A) buy over learners that keep no model (Q-learning) or a model used only for
 sampled backups (Dyna-Q, Sutton & Barto, "Reinforcement Learning", 2nd ed., section 8.2). Both
 work on the same binned states, with the same extra absorbing goal state (value 0, reward paid

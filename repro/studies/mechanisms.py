@@ -12,10 +12,10 @@ For the learners of a results directory (``models/<condition>-seed<k>.npz``) and
 - ``final_success``: the same rollouts with the learner's own greedy policy, for comparison.
 
 ``learning_course`` replays a saved learner's learning (the trial's own random streams,
-without its evaluation) and measures at every evaluation point what issue 12 asks of a behavior
-that gains from watching and one that does not: when its module was first paid in an own
-episode, how far ``eta^n`` has decayed on the successors ``V^o`` covers, and the share of its
-backups the observed value decides.
+without its evaluation) and measures at every evaluation point, for a behavior that gains from
+watching and one that does not: when its module was first paid in an own episode, how far
+``eta^n`` has decayed on the successors ``V^o`` covers, and the share of its backups the
+observed value decides.
 """
 
 from __future__ import annotations

@@ -63,7 +63,7 @@ def breakage(name: str, description: str, *edits: Edit) -> Breakage:
 
 
 BREAKAGES = [
-    # -- the four the review found (issue 11) ---------------------------------------------------
+    # -- the four a review found ------------------------------------------------------------------
     breakage(
         "only_practised_module_records",
         "only the practised module records own transitions (no shared experience)",
