@@ -282,11 +282,17 @@ class _Values:
 class _Frames:
     behaviors = tuple(type("B", (), {"name": n})() for n in ("a", "b", "c"))
 
+    def __init__(self, paid=None):
+        self.paid = dict(paid or {})  # frame index -> the behavior whose goal holds there
+
     def state_vars(self, frame):
         return np.array([frame["t"]])
 
     def goals(self, frame):
-        return np.zeros(3, dtype=bool)
+        out = np.zeros(3, dtype=bool)
+        if frame["t"] in self.paid:
+            out["abc".index(self.paid[frame["t"]])] = True
+        return out
 
 
 def test_recognition_trace_by_hand():
@@ -298,9 +304,19 @@ def test_recognition_trace_by_hand():
     assert np.allclose(tr.reliabilities, [[0.5, 0.6, 0.7, 0.8], [0.5, 0.6, 0.6, 0.7],
                                           [0.5, 0.4, 0.3, 0.2]])
     assert np.allclose(tr.values, [m.values for m in mods])
-    # t=1: a and b tie at 0.6 with one step above each: the first in module order
-    assert tr.recognized == (None, "a", "a", "a")
-    assert tr.period_rates == {"a": 1.0, "b": 1.0, "c": 0.0} and tr.best == "a"
+    # From t=1 on, a and b are above the threshold at every step: equal period rates, a tie
+    # reported as a tie (never broken by the modules' order)
+    assert tr.recognized == (None, "a = b", "a = b", "a = b")
+    assert tr.period_rates == {"a": 1.0, "b": 1.0, "c": 0.0} and tr.answer == ("a", "b")
+    # b's goal seen reached at t=2: from then on b is the answer (the default rule, rewarded);
+    # c's goal at t=1 names nothing, c never being recognized
+    tr = recognition_trace(mods, _Frames({1: "c", 2: "b"}), frames,
+                           {"beta": 0.1, "g0": 0.5, "threshold": 0.55, "value": "binned"})
+    assert tr.recognized == (None, "a = b", "b", "b") and tr.answer == ("b",)
+    tr = recognition_trace(mods, _Frames({1: "c", 2: "b"}), frames,
+                           {"beta": 0.1, "g0": 0.5, "threshold": 0.55, "value": "binned"},
+                           answer="period_rate")
+    assert tr.answer == ("a", "b")
     tr = recognition_trace(mods, _Frames(), frames, {"beta": 0.1, "g0": 0.5, "threshold": 0.7,
                                                      "value": "binned"})
     assert tr.recognized == (None, None, None, "a")  # strictly above the threshold

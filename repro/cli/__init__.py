@@ -107,6 +107,12 @@ def _value_readings():
     return VALUE_READINGS.names()
 
 
+def _answer_rules():
+    from repro.learning.answers import ANSWERS
+
+    return ANSWERS.names()
+
+
 def _load(protocol_path: str, overrides: tuple[str, ...], seeds=None, episodes=None):
     from repro.pipeline.protocol import load_protocol
 
@@ -471,14 +477,20 @@ def demonstrate(world, behavior, out, seed, gif, models, as_json, overrides):
 @click.option("--value", type=Registered("READING", _value_readings), default=None,
               help="Value a module reads at the demonstrator's state (binned or "
               "interpolated) [default: the models' own].")
+@click.option("--answer", type=Registered("RULE", _answer_rules), default=None,
+              help="Rule that names one behavior per demonstration (rewarded: of the "
+              "behaviors recognized, the one whose goal was seen reached last; period_rate; "
+              "final) [default: the models' own, else rewarded].")
 @click.option("--gif", type=click.Path(dir_okay=False), default=None,
               help="Also draw the first demonstration with its recognition as an animated GIF.")
 @_user_errors
-def recognize(models, demos, as_json, method, value, gif):
+def recognize(models, demos, as_json, method, value, answer, gif):
     """Recognize the demonstrations in DEMOS (JSON Lines) with the trained modules in MODELS
-    (a models/<condition>-seed<k>.npz of a run): which behavior's value rises along each."""
+    (a models/<condition>-seed<k>.npz of a run): which behaviors' values rise along each (the
+    paper's set, over time) and the one behavior the answer rule names."""
     import zipfile
 
+    from repro.studies.recognize import named_right, set_segments
     from repro.studies.recognize import recognize as run_recognition
 
     if not Path(models).is_file():
@@ -489,24 +501,66 @@ def recognize(models, demos, as_json, method, value, gif):
                          models)
     if gif:
         _check_output_file(gif, "--gif")
-    results = run_recognition(models, demos, method=method, value=value)
+    results = run_recognition(models, demos, method=method, value=value, answer=answer)
     if gif:
         from repro.studies.live import save_recognition_gif
         from repro.worlds.demofile import read as read_demos
 
         save_recognition_gif(models, read_demos(demos)[0], gif, method=method, value=value)
+        click.echo(f"wrote {gif}", err=True)
     if as_json:
         click.echo(json.dumps(results))
         return
+    from repro.pipeline.models import load_models
+
+    dt = load_models(models)[0].control_period
     for i, r in enumerate(results):
+        named = " = ".join(r["answer"]) if len(r["answer"]) > 1 else r["recognized"] or "none"
+        tie = " (a tie)" if len(r["answer"]) > 1 else ""
+        click.echo(f"{i}: label={r['label']} answer={named}{tie}")
+        runs = [f"{a:.1f}-{b:.1f} s {{{', '.join(names)}}}"
+                for a, b, names in set_segments(r["set"], dt) if names]
+        click.echo("   set: " + ("; ".join(runs) if runs else "empty (no g above the threshold)"))
         rates = " ".join(f"{k}={v:.2f}" for k, v in r["period_rate"].items())
-        click.echo(f"{i}: label={r['label']} recognized={r['recognized'] or 'none'}  "
-                   f"period rates: {rates}")
-    labelled = [r for r in results if r["label"] is not None]
-    hits = sum(r["recognized"] == r["label"] for r in labelled)
-    unlabelled = len(results) - len(labelled)
-    click.echo(f"{hits} of {len(labelled)} recognized as their label"
-               + (f" ({unlabelled} without a label)" if unlabelled else ""))
+        click.echo(f"   period rates: {rates}")
+    right = named_right(results)
+    for label, (k, n) in right.items():
+        click.echo(f"{label}: {k} of {n} named right")
+    unlabelled = sum(r["label"] is None for r in results)
+    if unlabelled:
+        click.echo(f"{unlabelled} demonstration(s) without a label")
+
+
+@main.command()
+@click.argument("results_dir", type=click.Path(file_okay=False))
+@click.option("--out", type=click.Path(dir_okay=False), default=None,
+              help="Markdown file for the tables (a CSV of the counts is written beside it) "
+              "[default: print them].")
+@click.option("--placements", type=click.IntRange(1), default=None,
+              help="Use every k-th evaluation placement, for a quick look [default: all].")
+@_user_errors
+def answers(results_dir, out, placements):
+    """How often each answer rule names the shown behavior: the final modules of every seed in
+    RESULTS_DIR name the scripted expert's demonstrations of every behavior from every
+    evaluation placement, under every rule side by side (confusion matrices shown x named)."""
+    from repro.fileio import atomic_write_text, csv_text
+    from repro.studies.answers import COLUMNS, answer_rows, answers_markdown
+
+    if out:
+        _check_output_file(out, "--out")
+    rows = answer_rows(results_dir, placements=placements,
+                       progress=lambda name: click.echo(f"named with {name}", err=True))
+    from repro.pipeline.models import load_models
+
+    world = load_models(sorted(Path(results_dir, "models").glob("*.npz"))[0])[0].name
+    text = answers_markdown(rows, world)
+    if out:
+        atomic_write_text(out, text + "\n")
+        csv_path = Path(out).with_suffix(".csv")
+        atomic_write_text(csv_path, csv_text(COLUMNS, rows))
+        click.echo(f"wrote {out} and {csv_path}")
+    else:
+        click.echo(text)
 
 
 @main.command()

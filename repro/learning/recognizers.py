@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from repro.learning import values
+from repro.learning.answers import by_reward, recognized_set
 from repro.learning.inverse_planning import InversePlanning
 from repro.learning.recognition import ValueRise, period_rate, time_above
 from repro.learning.registry import Registry
@@ -51,11 +52,13 @@ class Trace:
 
 @dataclass(frozen=True)
 class Recognition:
-    """A recognizer, the value reading it uses, and the threshold of "recognized"."""
+    """A recognizer, the value reading it uses, the threshold of "recognized" and the rule
+    that names one behavior per demonstration (``repro.learning.answers``)."""
 
     recognizer: object
     reading: Callable = binned
     threshold: float = 0.7
+    answer_rule: Callable = by_reward
 
     def trace(self, modules: Sequence, state_vars: np.ndarray, goals: np.ndarray) -> Trace:
         """Read one demonstration.
@@ -78,6 +81,16 @@ class Recognition:
     def time_above(self, g: np.ndarray, dt: float) -> float:
         """Seconds with ``g`` above the threshold (``dt`` seconds per step)."""
         return time_above(g, self.threshold, dt)
+
+    def recognized_set(self, g: np.ndarray) -> list[tuple[int, ...]]:
+        """The paper's set at every step: the modules with ``g`` above the threshold.
+        ``g``: (M, T)."""
+        return recognized_set(g, self.threshold)
+
+    def answer(self, g: np.ndarray, goals: np.ndarray) -> tuple[int, ...]:
+        """The named answer for a whole demonstration: ``()`` none, one module index, or a
+        tie of several. ``g``: (M, T) reliabilities; ``goals``: (T, M) observed goal flags."""
+        return self.answer_rule(g, goals, self.threshold)
 
     def recognized(self, g: np.ndarray) -> int | None:
         """Index of the behavior with the highest period rate (the first on a tie), or ``None``

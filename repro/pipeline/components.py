@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from repro.learning.answers import ANSWERS
 from repro.learning.learners import LEARNER_KINDS, Learner
 from repro.learning.observation import OBSERVATION_RULES
 from repro.learning.recognizers import RECOGNIZERS, VALUE_READINGS, Recognition
@@ -21,7 +22,8 @@ def build_recognition(spec: RecognitionSpec, method: str | None = None) -> Recog
     r = spec
     name = method or r.method
     return Recognition(RECOGNIZERS.make(name, **r.options(name)),
-                       VALUE_READINGS.member(r.value).factory, r.threshold)
+                       VALUE_READINGS.member(r.value).factory, r.threshold,
+                       ANSWERS.member(r.answer).factory)
 
 
 def build_learner(protocol: Protocol, setup: EvaluationSetup,

@@ -17,6 +17,17 @@ from repro.worlds import make_world
 META = "_meta"
 
 
+def saved_recognition(spec) -> dict:
+    """The recognition settings a models file keeps (a ``RecognitionSpec``'s fields). The
+    answer rule is kept only when it is not the default: it names demonstrations and changes
+    no module, so models saved before it existed and models saved with the default are the
+    same bytes."""
+    data = spec.model_dump()
+    if data.get("answer") == type(spec).model_fields["answer"].default:
+        data.pop("answer")
+    return data
+
+
 def model_arrays(modules: list[BehaviorModule], world_name: str, world_params: dict,
                  recognition: dict) -> dict[str, np.ndarray]:
     """Everything needed to rebuild ``modules`` and recognize with them, as named arrays."""

@@ -84,6 +84,7 @@ LearnerKind = Annotated[str, _member_of("repro.learning.learners:LEARNER_KINDS")
 ObservationRule = Annotated[str, _member_of("repro.learning.observation:OBSERVATION_RULES")]
 RecognitionMethod = Annotated[str, _member_of("repro.learning.recognizers:RECOGNIZERS")]
 ValueReading = Annotated[str, _member_of("repro.learning.recognizers:VALUE_READINGS")]
+AnswerRule = Annotated[str, _member_of("repro.learning.answers:ANSWERS")]
 
 
 class QLearningSpec(_Model):
@@ -175,6 +176,9 @@ class RecognitionSpec(_Model):
     threshold: float = Field(0.7, ge=0, le=1,
                              description="a behavior is recognized while g is above this")
     inverse_planning: InversePlanningSpec = Field(default_factory=InversePlanningSpec)
+    answer: AnswerRule = Field(
+        "rewarded", description="the rule that names one behavior per demonstration "
+        "(repro recognize, repro play, repro answers): rewarded, period_rate or final")
 
     def options(self, method: str) -> dict[str, Any]:
         """Settings of recognizer ``method``."""
@@ -362,6 +366,9 @@ class Protocol(_Model):
         data.pop("seeds")
         # A recorded file is identified by its content, not by where it lies.
         data["observation"].pop("demonstrations")
+        # The answer rule names demonstrations for a reader (repro recognize, play, answers);
+        # no trial row depends on it.
+        data["recognition"].pop("answer")
         data["repro_version"] = __version__
         text = json.dumps(data, sort_keys=True, separators=(",", ":"))
         return hashlib.sha256(text.encode()).hexdigest()[:16]

@@ -19,7 +19,7 @@ from repro.learning.learners import Learner
 from repro.pipeline import seeds
 from repro.pipeline.components import build_learner, build_recognition, build_source
 from repro.pipeline.evaluation import EvaluationSetup, Evaluator, diagnostics
-from repro.pipeline.models import model_arrays
+from repro.pipeline.models import model_arrays, saved_recognition
 from repro.pipeline.protocol import Protocol
 from repro.pipeline.rollouts import RolloutMap, hold
 
@@ -143,6 +143,7 @@ def run_trial(
         evaluate(episode, own)
 
     result.models = model_arrays(learner.modules, protocol.world.name,
-                                 dict(protocol.world.params), protocol.recognition.model_dump())
+                                 dict(protocol.world.params),
+                                 saved_recognition(protocol.recognition))
     result.diagnostics = diagnostics(learner, evaluator)
     return result

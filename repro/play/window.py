@@ -169,7 +169,8 @@ def _restart(recognizer, session, controls):
 
 def _kept(demo, trace, log) -> None:
     goal = "goal reached" if demo.success else "ended by key"
-    named = f", recognized {trace.best}" if trace is not None else ""
+    named = (f", recognized {' = '.join(trace.answer) or 'nothing'}" if trace is not None
+             else "")
     log(f"demonstration {len(demo.frames)} frames ({goal}{named})")
 
 

@@ -25,10 +25,10 @@ class RecognitionTrace:
     """Recognition along one sequence of ``T`` frames by ``M`` modules.
 
     ``values`` (M, T): ``V'`` of each module at each frame; ``reliabilities`` (M, T): ``g``;
-    ``recognized`` (T,): per frame, the behavior recognized now (see ``recognition_trace``) or
-    ``None``; ``period_rates``: per module, the fraction of steps 1..T-1 with ``g`` above
-    ``threshold``; ``best``: the module with the highest period rate (the first such in module
-    order; ``None`` when none is ever above the threshold), what ``repro recognize`` names."""
+    ``recognized`` (T,): per frame, the answer so far (see ``recognition_trace``);
+    ``period_rates``: per module, the fraction of steps 1..T-1 with ``g`` above
+    ``threshold``; ``answer``: the behaviors the answer rule names for the whole sequence (one,
+    several on a tie, none), what ``repro recognize`` names."""
 
     names: tuple[str, ...]
     values: np.ndarray
@@ -36,7 +36,7 @@ class RecognitionTrace:
     threshold: float
     recognized: tuple[str | None, ...]
     period_rates: dict[str, float]
-    best: str | None
+    answer: tuple[str, ...]
 
     def panel(self) -> RecognitionPanel:
         """The arrays the renderer draws beside the field."""
@@ -47,19 +47,21 @@ class RecognitionTrace:
 
 def recognition_trace(modules: Sequence, world: World, frames: Sequence[Frame],
                       settings: dict, method: str | None = None,
-                      value: str | None = None) -> RecognitionTrace:
+                      value: str | None = None, answer: str | None = None
+                      ) -> RecognitionTrace:
     """Run the recognizer over ``frames`` (the demonstrator's view, as recorded).
 
     The values and reliabilities are those of ``repro.learning.recognizers.Recognition``, the
     one recognition of the project, built from ``settings`` (the recognition settings saved in
     a models file) with ``method`` / ``value`` replacing its recognizer / value reading when
-    given. The behavior recognized at frame t is, among the modules with ``g_t`` above the
-    threshold, the one with the highest ``g_t``, then the most steps above the threshold so
-    far, then the first in module order; ``None`` when no module is above it."""
+    given (``answer`` the answer rule). The behavior recognized at frame t is the answer of
+    the rule on the frames up to t, so the live window's last word is ``repro recognize``'s;
+    a tie shows its behaviors joined by " = ", and nothing named shows ``None``.
+    """
     from repro.pipeline.components import build_recognition
     from repro.studies.recognize import recognition_settings
 
-    recog = build_recognition(recognition_settings(settings, method, value))
+    recog = build_recognition(recognition_settings(settings, method, value, answer))
     names = [b.name for b in world.behaviors]
     x = np.array([world.state_vars(f) for f in frames], dtype=float)
     flags = np.array([world.goals(f) for f in frames], dtype=bool)
@@ -68,23 +70,16 @@ def recognition_trace(modules: Sequence, world: World, frames: Sequence[Frame],
     values = np.asarray(tr.values, dtype=float).reshape(len(modules), len(frames))
     g = np.asarray(tr.reliability, dtype=float).reshape(values.shape)
     threshold = recog.threshold
-    above = g > threshold
-    above[:, 0] = False  # period rates count steps 1..T-1
-    counts = np.cumsum(above, axis=1)
+    named = [modules[k].name for k in recog.answer(g, flags[:, cols])]
     recognized = []
     for t in range(len(frames)):
-        live = [i for i in range(len(modules)) if g[i, t] > threshold]
-        if not live:
-            recognized.append(None)
-            continue
-        best = max(live, key=lambda i: (g[i, t], counts[i, t], -i))
-        recognized.append(modules[best].name)
+        now = [modules[k].name for k in recog.answer(g[:, : t + 1], flags[: t + 1, cols])]
+        recognized.append(" = ".join(now) if now else None)
     rates = {m.name: recog.period_rate(g[i]) for i, m in enumerate(modules)}
-    top = recog.recognized(g)
     return RecognitionTrace(
         names=tuple(m.name for m in modules), values=values, reliabilities=g,
         threshold=threshold, recognized=tuple(recognized), period_rates=rates,
-        best=None if top is None else modules[top].name,
+        answer=tuple(named),
     )
 
 

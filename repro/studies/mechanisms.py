@@ -30,7 +30,7 @@ from repro.learning import BehaviorModule
 from repro.pipeline import seeds as seed_streams
 from repro.pipeline.components import build_learner, build_source
 from repro.pipeline.evaluation import EvaluationSetup
-from repro.pipeline.models import load_models, model_arrays
+from repro.pipeline.models import load_models, model_arrays, saved_recognition
 from repro.pipeline.protocol import load_protocol
 from repro.pipeline.rollouts import GreedyPolicy, greedy_rollout
 from repro.pipeline.trial import run_phases
@@ -187,7 +187,7 @@ def learning_course(results_dir: str | os.PathLike, condition: str = "observatio
                              "observed_coverage": float(np.mean(m.observed_value[: m.goal] > 0)),
                              "observed_weight": weight, "observed_backup_share": decided})
         replayed = model_arrays(learner.modules, proto.world.name, dict(proto.world.params),
-                                proto.recognition.model_dump())
+                                saved_recognition(proto.recognition))
         with np.load(model, allow_pickle=False) as saved:
             same = set(saved.files) == set(replayed) and all(
                 np.array_equal(saved[k], replayed[k]) for k in saved.files if k in replayed)
