@@ -140,7 +140,7 @@ def test_recognize_prints_the_set_and_the_answer_and_counts_the_named_right(tmp_
 def test_answers_counts_every_demonstration_once_per_rule_and_models_file(tmp_path):
     from repro.studies.answers import accuracy_by_seed, answer_rows
 
-    rows = answer_rows(ROOT / "results" / "tabletop-quick", placements=27)
+    rows, budget = answer_rows(ROOT / "results" / "tabletop-quick", placements=27)
     per = {}
     for r in rows:
         key = (r["condition"], r["seed"], r["rule"], r["shown"])
@@ -150,4 +150,11 @@ def test_answers_counts_every_demonstration_once_per_rule_and_models_file(tmp_pa
     rules = {k[2] for k in per}
     assert rules == set(ANSWERS.names())
     acc = accuracy_by_seed(rows, "observation", "rewarded", "blue_to_magenta")
+    # the budget adds up: every step 1..T-1 is above, lost before the first rise or after
+    for b in budget:
+        assert b["demonstrations"] == 3
+        assert b["above"] + b["lost_before_first_rise"] + b["lost_after"] == b["steps"]
+    observed, _ = answer_rows(ROOT / "results" / "tabletop-quick", placements=27,
+                              view="observed")
+    assert {r["view"] for r in observed} == {"observed"}
     assert all(0.0 <= a <= 1.0 for a in acc) and len(acc) == len({k[1] for k in per})

@@ -538,27 +538,33 @@ def recognize(models, demos, as_json, method, value, answer, gif):
               "[default: print them].")
 @click.option("--placements", type=click.IntRange(1), default=None,
               help="Use every k-th evaluation placement, for a quick look [default: all].")
+@click.option("--view", type=click.Choice(["true", "observed"]), default="true",
+              show_default=True,
+              help="The demonstrations as recorded, or seen through the world's noisy observer "
+              "(the view a trial's observer has).")
 @_user_errors
-def answers(results_dir, out, placements):
+def answers(results_dir, out, placements, view):
     """How often each answer rule names the shown behavior: the final modules of every seed in
     RESULTS_DIR name the scripted expert's demonstrations of every behavior from every
     evaluation placement, under every rule side by side (confusion matrices shown x named)."""
     from repro.fileio import atomic_write_text, csv_text
-    from repro.studies.answers import COLUMNS, answer_rows, answers_markdown
+    from repro.studies.answers import BUDGET_COLUMNS, COLUMNS, answer_rows, answers_markdown
 
     if out:
         _check_output_file(out, "--out")
-    rows = answer_rows(results_dir, placements=placements,
-                       progress=lambda name: click.echo(f"named with {name}", err=True))
+    rows, budget = answer_rows(results_dir, placements=placements, view=view,
+                               progress=lambda name: click.echo(f"named with {name}", err=True))
     from repro.pipeline.models import load_models
 
     world = load_models(sorted(Path(results_dir, "models").glob("*.npz"))[0])[0].name
-    text = answers_markdown(rows, world)
+    text = answers_markdown(rows, budget, world)
     if out:
         atomic_write_text(out, text + "\n")
         csv_path = Path(out).with_suffix(".csv")
+        budget_path = Path(out).with_name(Path(out).stem + "-budget.csv")
         atomic_write_text(csv_path, csv_text(COLUMNS, rows))
-        click.echo(f"wrote {out} and {csv_path}")
+        atomic_write_text(budget_path, csv_text(BUDGET_COLUMNS, budget))
+        click.echo(f"wrote {out}, {csv_path} and {budget_path}")
     else:
         click.echo(text)
 

@@ -3,8 +3,14 @@ results directory name the scripted expert's demonstrations of every behavior fr
 evaluation placement, under every answer rule side by side (``repro.learning.answers``).
 
 The demonstrations are ``repro demonstrate``'s (``demonstrate_all``, noise seed 0), made once
-per behavior and named by every models file; each rule reads the same reliabilities and goal
-flags, so the rules differ only in how they name.
+per behavior and named by every models file, either as recorded (``view="true"``) or seen
+through the world's noisy observer (``view="observed"``, the view a trial's observer has, noise
+seeded per demonstration). Each rule reads the same reliabilities and goal flags, so the rules
+differ only in how they name.
+
+Beside the answers, ``budget`` rows say where the shown behavior's own period rate goes (the
+paper's C3 measure): the steps before its reliability first rises above the threshold (from
+``g_0`` it takes a few rises) and the steps below the threshold after that.
 """
 
 from __future__ import annotations
@@ -21,7 +27,9 @@ from repro.pipeline.models import load_models
 from repro.studies.recognize import recognition_settings
 
 MODEL_FILE = re.compile(r"^(?P<condition>[A-Za-z0-9_.-]+)-seed(?P<seed>\d+)\.npz$")
-COLUMNS = ("condition", "seed", "rule", "shown", "named", "count")
+COLUMNS = ("view", "condition", "seed", "rule", "shown", "named", "count")
+BUDGET_COLUMNS = ("view", "condition", "seed", "shown", "demonstrations", "steps",
+                  "above", "lost_before_first_rise", "lost_after")
 
 
 def _named(indices: tuple[int, ...], names: list[str]) -> str:
@@ -37,15 +45,31 @@ def _share(x: float) -> str:
     return "<0.01" if x < 0.005 else f"{x:.2f}"
 
 
+def _views(world, demo, view: str, index: int):
+    """(state vars (T, n), goal flags (T, n_behaviors)) of one demonstration in ``view``."""
+    from repro.pipeline.sources import seen
+
+    rng = None
+    if view == "observed":
+        rng = np.random.Generator(np.random.PCG64(np.random.SeedSequence(1, spawn_key=(index,))))
+    o = seen(world, demo.frames, rng, demo.label)
+    return o.state_vars, o.goals
+
+
 def answer_rows(results_dir: str | Path, rules: tuple[str, ...] | None = None,
-                placements: int | None = None, progress=None) -> list[dict]:
-    """Rows of (condition, seed, rule, shown, named, count): how many demonstrations of
-    ``shown`` each rule named ``named`` (a behavior, ``none`` or ``tie``) with the models of
-    (condition, seed). ``placements``: use every k-th evaluation placement, for a quick look
-    (default: all)."""
+                placements: int | None = None, view: str = "true",
+                progress=None) -> tuple[list[dict], list[dict]]:
+    """(answer rows, budget rows). Answer rows: (view, condition, seed, rule, shown, named,
+    count), how many demonstrations of ``shown`` each rule named ``named`` (a behavior,
+    ``none`` or ``tie``) with the models of (condition, seed). Budget rows: per (condition,
+    seed, shown) the steps 1..T-1 of the shown behavior's demonstrations in all, above the
+    threshold, below it before its first rise above, and below it after. ``placements``: use
+    every k-th evaluation placement, for a quick look (default: all)."""
     from repro.pipeline.components import build_recognition
     from repro.worlds.expert import demonstrate_all
 
+    if view not in ("true", "observed"):
+        raise ReproError(f"unknown view {view!r} (known: true, observed)")
     rules = tuple(rules or ANSWERS.names())
     models_dir = Path(results_dir) / "models"
     files = sorted((p for p in models_dir.glob("*.npz") if MODEL_FILE.match(p.name)),
@@ -56,40 +80,53 @@ def answer_rows(results_dir: str | Path, rules: tuple[str, ...] | None = None,
                          str(models_dir))
     world, _, _ = load_models(files[0])
     names = [b.name for b in world.behaviors]
-    demos = {}
+    seen_by_shown = {}
     for j, name in enumerate(names):
-        shown = demonstrate_all(world, j, seed=0)
-        demos[name] = shown[:: placements or 1]
-    rows = []
+        shown = demonstrate_all(world, j, seed=0)[:: placements or 1]
+        seen_by_shown[name] = [_views(world, d, view, k) for k, d in enumerate(shown)]
+    rows, budget = [], []
+    order = {n: k for k, n in enumerate([*names, "tie", "none"])}
     for path in files:
         match = MODEL_FILE.match(path.name)
+        condition, seed = match["condition"], int(match["seed"])
         w, modules, stored = load_models(path)
         if w.name != world.name:
             raise ReproError(f"models of world {w.name!r} beside models of {world.name!r}",
                              str(path))
         recognition = build_recognition(recognition_settings(stored))
+        thr = recognition.threshold
         cols = [names.index(m.name) for m in modules]
         mod_names = [m.name for m in modules]
         counts: dict[tuple[str, str, str], int] = {}
-        for shown, shown_demos in demos.items():
-            for demo in shown_demos:
-                x = np.array([w.state_vars(f) for f in demo.frames])
-                flags = np.array([w.goals(f) for f in demo.frames], dtype=bool)[:, cols]
+        for shown, views in seen_by_shown.items():
+            own = mod_names.index(shown) if shown in mod_names else None
+            tally = {"demonstrations": 0, "steps": 0, "above": 0, "lost_before_first_rise": 0,
+                     "lost_after": 0}
+            for x, all_flags in views:
+                flags = all_flags[:, cols]
                 g = recognition.trace(modules, x, flags).reliability
                 for rule in rules:
-                    named = _named(ANSWERS.member(rule).factory(g, flags, recognition.threshold),
-                                   mod_names)
-                    key = (rule, shown, named)
-                    counts[key] = counts.get(key, 0) + 1
-        order = {n: k for k, n in enumerate([*names, "tie", "none"])}
+                    named = _named(ANSWERS.member(rule).factory(g, flags, thr), mod_names)
+                    counts[(rule, shown, named)] = counts.get((rule, shown, named), 0) + 1
+                if own is not None:
+                    above = g[own, 1:] > thr
+                    first = int(np.argmax(above)) if above.any() else len(above)
+                    tally["demonstrations"] += 1
+                    tally["steps"] += len(above)
+                    tally["above"] += int(above.sum())
+                    tally["lost_before_first_rise"] += first
+                    tally["lost_after"] += int((~above[first:]).sum())
+            if own is not None:
+                budget.append({"view": view, "condition": condition, "seed": seed,
+                               "shown": shown, **tally})
         for (rule, shown, named), n in sorted(
                 counts.items(), key=lambda kv: (rules.index(kv[0][0]), order[kv[0][1]],
                                                 order[kv[0][2]])):
-            rows.append({"condition": match["condition"], "seed": int(match["seed"]),
-                         "rule": rule, "shown": shown, "named": named, "count": n})
+            rows.append({"view": view, "condition": condition, "seed": seed, "rule": rule,
+                         "shown": shown, "named": named, "count": n})
         if progress:
             progress(path.name)
-    return rows
+    return rows, budget
 
 
 def accuracy_by_seed(rows: list[dict], condition: str, rule: str, shown: str) -> list[float]:
@@ -104,19 +141,25 @@ def accuracy_by_seed(rows: list[dict], condition: str, rule: str, shown: str) ->
     return [right.get(s, 0) / n for s, n in sorted(total.items())]
 
 
-def answers_markdown(rows: list[dict], world: str, rng_seed: int = 0) -> str:
+def answers_markdown(rows: list[dict], budget: list[dict], world: str, rng_seed: int = 0) -> str:
     """The tables: per condition, the share named right per shown behavior and rule (mean over
-    seeds, with its 95% bootstrap interval), then per condition and rule the confusion matrix
-    shown x named pooled over seeds."""
+    seeds, with its 95% bootstrap interval); where the shown behavior's period rate goes; then
+    per condition and rule the confusion matrix shown x named pooled over seeds."""
     conditions = sorted({r["condition"] for r in rows})
     rules = [r for r in ANSWERS.names() if any(x["rule"] == r for x in rows)]
     shown_all = list(dict.fromkeys(r["shown"] for r in rows))
     seeds = sorted({r["seed"] for r in rows})
+    view = rows[0]["view"] if rows else "true"
+    seen_as = ("as recorded (true positions)" if view == "true" else
+               "through the world's noisy observer")
+    per = sum(r["count"] for r in rows if (r["condition"], r["seed"], r["rule"]) ==
+              (rows[0]["condition"], rows[0]["seed"], rows[0]["rule"])) if rows else 0
     lines = [f"# Named answers: {world}", "",
-             f"The scripted expert's demonstrations of every behavior from every evaluation "
-             f"placement (`repro demonstrate`, noise seed 0), named by the final modules of "
-             f"{len(seeds)} seed(s) per condition. Named right: the answer is exactly the shown "
-             "behavior (a tie or none is wrong). Mean over seeds [95% bootstrap interval].", ""]
+             f"The scripted expert's demonstrations of every behavior ({per} in all, from the "
+             f"evaluation placements; `repro demonstrate`, noise seed 0), seen {seen_as}, named "
+             f"by the final modules of {len(seeds)} seed(s) per condition. Named right: the "
+             "answer is exactly the shown behavior (a tie or none is wrong). Mean over seeds "
+             "[95% bootstrap interval].", ""]
     for condition in conditions:
         lines += [f"## {condition}: named right", "",
                   "| shown | " + " | ".join(rules) + " |",
@@ -130,6 +173,21 @@ def answers_markdown(rows: list[dict], world: str, rng_seed: int = 0) -> str:
                 cells.append(f"{np.mean(acc):.2f} [{lo:.2f}, {hi:.2f}]")
             lines.append(f"| {shown} | " + " | ".join(cells) + " |")
         lines.append("")
+    lines += ["## Where the shown behavior's period rate goes", "",
+              "Steps 1..T-1 of its demonstrations, pooled over seeds: above the threshold (the "
+              "period rate), below it before its reliability first rises above it, below it "
+              "after that.", "",
+              "| condition | shown | period rate | lost before the first rise | lost after |",
+              "|---|---|---|---|---|"]
+    for condition in conditions:
+        for shown in shown_all:
+            sel = [b for b in budget if (b["condition"], b["shown"]) == (condition, shown)]
+            steps = sum(b["steps"] for b in sel) or 1
+            lines.append(
+                f"| {condition} | {shown} | {sum(b['above'] for b in sel) / steps:.2f} | "
+                f"{sum(b['lost_before_first_rise'] for b in sel) / steps:.2f} | "
+                f"{sum(b['lost_after'] for b in sel) / steps:.2f} |")
+    lines.append("")
     for condition in conditions:
         for rule in rules:
             named_all = shown_all + ["tie", "none"]
