@@ -1,0 +1,181 @@
+"""What every command shares: the group, the one-line error style, registry-backed choices and
+the checks of paths and protocols made before anything is computed."""
+
+from __future__ import annotations
+
+import functools
+import os
+import sys
+from pathlib import Path
+
+import click
+
+from repro.errors import Interrupted, ReproError
+
+
+def user_errors(fn):
+    """Turn ``ReproError`` into one line on stderr and exit status 2."""
+
+    @functools.wraps(fn)
+    def wrapper(*args, **kwargs):
+        try:
+            return fn(*args, **kwargs)
+        except ReproError as exc:
+            click.echo(f"repro: error: {exc}", err=True)
+            if isinstance(exc, Interrupted) and not in_test_runner():
+                # Finished trials are saved and the workers stopped. A worker stopped while it
+                # sent a result leaves the process pool's reader thread waiting forever for
+                # the rest; the interpreter's exit would join that thread, so leave at once.
+                sys.stdout.flush()
+                sys.stderr.flush()
+                os._exit(exc.exit_code)
+            sys.exit(exc.exit_code)
+
+    return wrapper
+
+
+def in_test_runner() -> bool:
+    # click's CliRunner swaps sys.stdout for its own buffer; os._exit would end the tests
+    return not hasattr(sys.stdout, "fileno") or type(sys.stdout).__module__.startswith("click")
+
+
+class _OneLineErrors(click.Group):
+    """click's own usage errors (unknown option, bad value) in the one style of every error:
+    one line ``repro: error: ...``, exit status 2."""
+
+    def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
+        try:
+            rv = super().main(args, prog_name, complete_var, standalone_mode=False, **extra)
+        except click.ClickException as exc:
+            ctx = getattr(exc, "ctx", None)
+            command = ctx.info_name if ctx is not None and ctx.parent is not None else "repro"
+            hint = f" (see repro {command} --help)" if command != "repro" else " (see --help)"
+            message = " ".join(exc.format_message().split())
+            click.echo(f"repro: error: {command}: {message}{hint}", err=True)
+            sys.exit(exc.exit_code)
+        except click.exceptions.Abort:
+            click.echo("repro: error: aborted", err=True)
+            sys.exit(130)
+        if not standalone_mode:
+            return rv
+        sys.exit(rv if isinstance(rv, int) else 0)
+
+
+@click.group(cls=_OneLineErrors,
+             context_settings={"help_option_names": ["-h", "--help"], "max_content_width": 100})
+@click.version_option(package_name="repro")
+def main() -> None:
+    """Reproduce Takahashi, Tamura & Asada, "Mutual Development of Behavior Acquisition and
+    Recognition based on Value System": robots learn behaviors by model-based reinforcement
+    learning, recognize others' behaviors by the rise of their own state values, and learn
+    faster by folding in the values of what they watched.
+
+    Start with `repro run protocols/soccer-quick.yaml`, then look in results/.
+    """
+
+
+class Registered(click.ParamType):
+    """A name registered in one of repro's registries; the choices are read from the registry
+    when the value is parsed (so a world or method registered later is accepted too)."""
+
+    def __init__(self, metavar: str, names):
+        self.name, self._names = metavar, names
+
+    def convert(self, value, param, ctx):
+        known = self._names()
+        if value not in known:
+            self.fail(f"unknown {self.name.lower()} {value!r} (known: {', '.join(known)})",
+                      param, ctx)
+        return value
+
+
+def registered_worlds():
+    from repro.worlds import world_names
+
+    return world_names()
+
+
+def recognizer_names():
+    from repro.learning.recognizers import RECOGNIZERS
+
+    return RECOGNIZERS.names()
+
+
+def value_reading_names():
+    from repro.learning.recognizers import VALUE_READINGS
+
+    return VALUE_READINGS.names()
+
+
+def load_cli_protocol(protocol_path: str, overrides: tuple[str, ...], seeds=None, episodes=None):
+    from repro.pipeline.protocol import load_protocol
+
+    extra = list(overrides)
+    typed = {}  # the override text -> what the user typed, for the error's blame
+    if seeds is not None:
+        extra.append(f"seeds={seeds}")
+        typed[f"--set seeds={seeds}"] = f"--seeds {seeds}"
+    if episodes is not None:
+        extra.append(f"episodes={episodes}")
+        typed[f"--set episodes={episodes}"] = f"--episodes {episodes}"
+    try:
+        return load_protocol(protocol_path, extra)
+    except ReproError as exc:
+        if exc.where in typed:
+            raise ReproError(exc.message, typed[exc.where], exc.key) from None
+        raise
+
+
+def check_output_file(path: str, option: str) -> None:
+    """Refuse an output file that cannot be written, before anything is computed or written."""
+    p = Path(path)
+    parent = p.parent if str(p.parent) else Path(".")
+    if p.is_dir():
+        raise ReproError(f"{option}: is a directory, expected a file name", str(p))
+    if not parent.is_dir():
+        raise ReproError(f"{option}: no such directory {str(parent)!r}", str(p))
+    if not os.access(parent, os.W_OK | os.X_OK) or (p.exists() and not os.access(p, os.W_OK)):
+        raise ReproError(f"{option}: cannot write here (permission denied)", str(p))
+
+
+def check_metrics_rows(path: Path) -> None:
+    """A results directory whose metrics.csv has rows (not only its header)."""
+    from repro.analysis.tables import read_metrics
+
+    metrics = path / "metrics.csv"
+    if not metrics.is_file():
+        raise ReproError("no metrics.csv here (not a results directory)", str(path))
+    if not read_metrics(metrics):
+        raise ReproError("has only its header: no finished trial to plot or report",
+                         f"{metrics}:1")
+
+
+def resolved(proto) -> dict:
+    """The protocol as data with the world's defaults filled in where the protocol leaves a
+    key to the world (bins, ranges, episode lengths, behaviors, what is shown)."""
+    import dataclasses
+
+    from repro.worlds import make_world
+
+    world = make_world(proto.world.name, proto.world.params)
+    data = proto.to_data()
+    data["world"]["params"] = {k: list(v) if isinstance(v, tuple) else v
+                               for k, v in dataclasses.asdict(world.params).items()}
+    data["behaviors"] = list(proto.behavior_names())
+    data["observation"]["show"] = list(proto.shown_behaviors())
+    learner = data["learner"]
+    if learner["bins"] is None:
+        learner["bins"] = {v.name: v.bins for v in world.variables}
+    elif isinstance(learner["bins"], int):
+        learner["bins"] = {v.name: learner["bins"] for v in world.variables}
+    else:
+        learner["bins"] = {v.name: learner["bins"].get(v.name, v.bins) for v in world.variables}
+    learner["ranges"] = {v.name: list(proto.learner.ranges.get(v.name, (v.low, v.high)))
+                         for v in world.variables}
+    if learner["episode_steps"] is None:
+        learner["episode_steps"] = world.episode_steps
+    if data["evaluation"]["steps"] is None:
+        data["evaluation"]["steps"] = world.episode_steps
+    return data
+
+

@@ -1,0 +1,104 @@
+"""The run of a protocol and what reads its results: run, validate, plot, report."""
+
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+
+import click
+
+from repro.cli.base import check_metrics_rows, load_cli_protocol, main, resolved, user_errors
+from repro.errors import ReproError
+
+
+@main.command()
+@click.argument("protocol", type=click.Path(dir_okay=False))
+@click.option("--out", type=click.Path(file_okay=False), default=None,
+              help="Results directory [default: results/<protocol name>].")
+@click.option("--seeds", type=click.IntRange(1, 10000), default=None,
+              help="Trials per condition (overrides the protocol's `seeds`).")
+@click.option("--episodes", type=click.IntRange(1), default=None,
+              help="Episodes per trial (overrides the protocol's `episodes`).")
+@click.option("--jobs", type=click.IntRange(1, 512), default=None,
+              help="Worker processes [default: the number of cores].")
+@click.option("--set", "overrides", multiple=True, metavar="KEY.PATH=VALUE",
+              help="Override a protocol key, e.g. --set learner.eta=0.8 (repeatable).")
+@click.option("--force", is_flag=True,
+              help="Replace the results of a different protocol in --out.")
+@click.option("--no-plots", is_flag=True, help="Write the tables but not the figures.")
+@click.option("--quiet", is_flag=True, help="No progress bar.")
+@click.option("--executor", type=click.Choice(["local", "dask", "dask-local"]), default="local",
+              show_default=True, help="Local process pool, an existing Dask cluster "
+              "(--scheduler), or a Dask LocalCluster on 127.0.0.1 of --jobs workers.")
+@click.option("--scheduler", metavar="tcp://HOST:PORT", default=None,
+              help="Address of the Dask scheduler, with --executor dask.")
+@user_errors
+def run(protocol, out, seeds, episodes, jobs, overrides, force, no_plots, quiet, executor,
+        scheduler):
+    """Run every trial of PROTOCOL (a YAML file) and write tables and figures.
+
+    Each finished trial is saved at once; running the same command again resumes where it
+    stopped. Seed k gives the same rows whatever --seeds, --jobs or completion order.
+    """
+    from repro.pipeline.runner import run_protocol
+
+    if executor == "dask" and not scheduler:
+        raise ReproError("--executor dask needs --scheduler tcp://HOST:PORT")
+    proto = load_cli_protocol(protocol, overrides, seeds, episodes)
+    if executor != "local":
+        import logging
+
+        # Interrupting a Dask client makes distributed's own sync() log an internal
+        # NameError through tornado; the run's own one-line stop message is what counts.
+        logging.getLogger("tornado.application").setLevel(logging.CRITICAL)
+    out_dir = Path(out) if out else Path("results") / proto.name
+    jobs = jobs or os.cpu_count() or 1
+    run_protocol(proto, out_dir, jobs=jobs, force=force, progress=not quiet,
+                 command=sys.argv, plots=not no_plots, executor=executor, scheduler=scheduler)
+    click.echo(f"results in {out_dir}/ (summary.md, metrics.csv, figures/)")
+
+
+@main.command()
+@click.argument("protocol", type=click.Path(dir_okay=False))
+@click.option("--set", "overrides", multiple=True, metavar="KEY.PATH=VALUE",
+              help="Override a protocol key before validating (repeatable).")
+@click.option("--show", is_flag=True, help="Print the resolved protocol, defaults filled in.")
+@user_errors
+def validate(protocol, overrides, show):
+    """Check PROTOCOL; exit 0 when valid, else print FILE:LINE: key.path: fault and exit 2."""
+    proto = load_cli_protocol(protocol, overrides)
+    if show:
+        import yaml
+
+        click.echo(yaml.safe_dump(resolved(proto), sort_keys=False, default_flow_style=None),
+                   nl=False)
+    else:
+        click.echo(f"{protocol}: valid ({proto.world.name}, {len(proto.conditions)} conditions,"
+                   f" {proto.seeds} seeds, {proto.episodes} episodes)")
+
+
+@main.command()
+@click.argument("results_dir", type=click.Path(file_okay=False))
+@user_errors
+def plot(results_dir):
+    """Redraw every figure of RESULTS_DIR from its CSV files alone."""
+    from repro.analysis.plots import plot_all
+
+    path = Path(results_dir)
+    check_metrics_rows(path)
+    written = plot_all(path)
+    click.echo(f"{len(written)} figure files in {path / 'figures'}/")
+
+
+@main.command()
+@click.argument("results_dir", type=click.Path(file_okay=False))
+@user_errors
+def report(results_dir):
+    """Print, for each claim of the paper (C1-C6), the measured quantity with its 95% interval
+    over seeds and a verdict, from the CSV files of RESULTS_DIR."""
+    from repro.pipeline.runner import report as claims_report
+
+    path = Path(results_dir)
+    check_metrics_rows(path)
+    click.echo(claims_report(path), nl=False)

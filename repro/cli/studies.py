@@ -1,0 +1,171 @@
+"""Studies over several runs or inside one: ablate, baselines, difficulty, mechanisms, bench."""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+import click
+
+from repro.cli.base import check_output_file, main, user_errors
+from repro.errors import ReproError
+
+
+@main.command()
+@click.argument("ablation", type=click.Path(dir_okay=False))
+@click.option("--out", type=click.Path(file_okay=False), default=None,
+              help="Folder of the variants [default: results/ablations/<file name>].")
+@click.option("--jobs", type=click.IntRange(1, 512), default=None,
+              help="Worker processes [default: the number of cores].")
+@click.option("--variant", "variants", multiple=True,
+              help="Run only this variant (repeatable); the table covers every finished one.")
+@click.option("--quiet", is_flag=True, help="No progress bar.")
+@user_errors
+def ablate(ablation, out, jobs, variants, quiet):
+    """Run the variants of an ABLATION file (a base protocol and named sets of --set
+    overrides), each into its own results directory, and write ablation.md / ablation.csv
+    comparing observation's advantage per behavior under each reading."""
+    from repro.studies.ablation import run_ablation
+
+    out_dir = Path(out) if out else Path("results") / "ablations" / Path(ablation).stem
+    run_ablation(ablation, out_dir, jobs=jobs or os.cpu_count() or 1, progress=not quiet,
+                 variants=list(variants) or None)
+    click.echo(f"ablation table in {out_dir}/ablation.md")
+
+
+@main.command()
+@click.argument("ablation", type=click.Path(dir_okay=False))
+@click.option("--out", type=click.Path(file_okay=False), default=None,
+              help="Folder of the variants [default: results/baselines/<file name>].")
+@click.option("--no-plots", is_flag=True, help="Write the tables but not the figures.")
+@user_errors
+def baselines(ablation, out, no_plots):
+    """Tabulate a finished baselines study (run it first with `repro ablate ABLATION`): each
+    learning rule's advantage over learning alone, and each recognizer's period rate, accuracy
+    and latency, also on noisier demonstrations. Writes baselines.md, baselines.csv, figures/."""
+    from repro.studies.baselines import run_baselines_report
+
+    out_dir = Path(out) if out else Path("results") / "baselines" / Path(ablation).stem
+    path = run_baselines_report(ablation, out_dir, plots=not no_plots)
+    click.echo(path.read_text(), nl=False)
+
+
+@main.command()
+@click.argument("results_dirs", nargs=-1, required=True, type=click.Path(file_okay=False))
+@click.option("--out", type=click.Path(dir_okay=False), default="runs/difficulty",
+              show_default=True, help="Figure path without suffix (PNG and PDF are written; "
+              "the committed results/difficulty is `make investigation`'s).")
+@click.option("--behaviors", default=None, metavar="NAME[,NAME...]",
+              help="Only these behaviors (e.g. shoot,pass for a soccer sweep) [default: all].")
+@user_errors
+def difficulty(results_dirs, out, behaviors):
+    """Draw observation's learning-speed advantage against task difficulty (how often random
+    exploration succeeds, measured anew from each directory's protocol.yaml) for every
+    behavior of RESULTS_DIRS, e.g. both worlds; also writes the numbers as CSV."""
+    import matplotlib.style
+
+    from repro.analysis.ablation import difficulty_points, plot_advantage_vs_difficulty, save_figure
+    from repro.analysis.plots import STYLE
+    from repro.fileio import atomic_write_text, csv_text
+    from repro.pipeline.protocol import load_protocol
+    from repro.studies.difficulty import random_exploration_success
+
+    dirs = [Path(d) for d in results_dirs]
+    for d in dirs:
+        if not (d / "metrics.csv").is_file() or not (d / "protocol.yaml").is_file():
+            raise ReproError("no metrics.csv and protocol.yaml here (not a results directory)",
+                             str(d))
+    try:
+        Path(out).parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise ReproError(f"--out: cannot create the folder ({exc.strerror})", out) from None
+    for suffix in (".png", ".pdf", ".csv"):
+        check_output_file(str(Path(out).with_suffix(suffix)), "--out")
+    chosen = None if behaviors is None else [b.strip() for b in behaviors.split(",") if b.strip()]
+    protocols = [load_protocol(d / "protocol.yaml") for d in dirs]
+    if chosen is not None:
+        known = {b for p in protocols for b in p.behaviors}
+        unknown = [b for b in chosen if b not in known]
+        if unknown or not chosen:
+            raise ReproError(f"{', '.join(unknown) or 'none given'}: not a behavior of these "
+                             f"studies (known: {', '.join(sorted(known))})", "--behaviors")
+    diffs = [random_exploration_success(p) for p in protocols]
+    points = difficulty_points(dirs, diffs, behaviors=chosen)
+    with matplotlib.style.context(["default", STYLE]):
+        paths = save_figure(plot_advantage_vs_difficulty(points), Path(out))
+    atomic_write_text(Path(out).with_suffix(".csv"), csv_text(
+        ["world", "study", "behavior", "axis", "random_success", "advantage", "ci_low",
+         "ci_high"],
+        points))
+    click.echo(" ".join(str(p) for p in [*paths, Path(out).with_suffix(".csv")]))
+
+
+@main.command()
+@click.argument("results_dir", type=click.Path(file_okay=False))
+@click.option("--condition", default="observation", show_default=True,
+              help="Whose saved learners to examine.")
+@click.option("--placements", type=click.IntRange(1), default=126, show_default=True,
+              help="Evaluation placements for the rollouts (a spread-out subset).")
+@click.option("--course", is_flag=True,
+              help="Instead, replay each saved learner's learning (without its evaluation) and "
+              "measure at every evaluation point when each module was first paid, eta^n on the "
+              "successors V^o covers and the share of backups V^o decides; writes course.csv "
+              "and course.md.")
+@user_errors
+def mechanisms(results_dir, condition, placements, course):
+    """Measure what observation does inside the trained learners of RESULTS_DIR: how much of
+    the state space V^o covers, how many greedy choices it changed, and how well the greedy
+    policy on V^o alone succeeds. Writes mechanisms.csv and mechanisms.md there."""
+    from repro.fileio import atomic_write_text, csv_text
+    from repro.studies.mechanisms import COLUMNS, mechanisms_markdown
+    from repro.studies.mechanisms import mechanisms as measure
+
+    path = Path(results_dir)
+    if not (path / "protocol.yaml").is_file() or not (path / "models").is_dir():
+        raise ReproError("no protocol.yaml and models/ here (not a results directory)",
+                         str(path))
+    if course:
+        from repro.studies.mechanisms import COURSE_COLUMNS, course_markdown, learning_course
+
+        rows = learning_course(path, condition=condition)
+        if not rows:
+            raise ReproError(f"no saved learners of condition {condition!r}",
+                             str(path / "models"))
+        atomic_write_text(path / "course.csv", csv_text(COURSE_COLUMNS, rows))
+        text = course_markdown(rows)
+        atomic_write_text(path / "course.md", text)
+        click.echo(text, nl=False)
+        return
+    rows = measure(path, condition=condition, placements=placements)
+    if not rows:
+        raise ReproError(f"no saved learners of condition {condition!r}", str(path / "models"))
+    atomic_write_text(path / "mechanisms.csv", csv_text(COLUMNS, rows))
+    text = mechanisms_markdown(rows)
+    atomic_write_text(path / "mechanisms.md", text)
+    click.echo(text, nl=False)
+
+
+@main.command()
+@click.option("--json", "as_json", is_flag=True, help="Print the measurements as JSON.")
+@click.option("--quick", is_flag=True, help="Fewer repetitions and a smaller workload.")
+@click.option("--scaling", is_flag=True,
+              help="Instead: time one trial against episodes, placements and behaviors (fitted "
+                   "growth exponents), one paper-scale soccer trial, and the study against "
+                   "workers, and predict 100 seeds on 20 workers; takes about ten minutes.")
+def bench(as_json, quick, scaling):
+    """Measure the cost of the study: each world's macro-step against its bare physics (also
+    the evaluation macro-step, which checks only the rollout's own goal), rollouts per second,
+    one evaluation point, planning a full module (sparse against the dense reference), and the
+    speed-up of 2 workers over 1. Medians of repetitions; quote ratios."""
+    if scaling:
+        from repro.bench.scaling import format_scaling, scaling_benchmark
+
+        res = scaling_benchmark(log=lambda line: click.echo(line, err=True))
+        click.echo(json.dumps(res, indent=1) if as_json else format_scaling(res),
+                   nl=not as_json)
+        return
+    from repro.bench.suite import format_report, run_all
+
+    res = run_all(quick=quick)
+    click.echo(json.dumps(res, indent=1) if as_json else format_report(res), nl=not as_json)

@@ -1,0 +1,146 @@
+"""A world by itself: demonstrate its expert, recognize demonstrations, play it by hand."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import click
+
+from repro.cli.base import (
+    Registered,
+    check_output_file,
+    main,
+    recognizer_names,
+    registered_worlds,
+    user_errors,
+    value_reading_names,
+)
+from repro.errors import ReproError
+
+
+@main.command()
+@click.argument("world", type=Registered("WORLD", registered_worlds))
+@click.argument("behavior")
+@click.option("--out", type=click.Path(dir_okay=False), default=None,
+              help="Demonstration file to write [default: <world>-<behavior>.jsonl].")
+@click.option("--seed", type=click.IntRange(0), default=0, show_default=True,
+              help="Seed of the expert's execution noise.")
+@click.option("--gif", type=click.Path(dir_okay=False), default=None,
+              help="Also draw the first demonstration as an animated GIF.")
+@click.option("--models", type=click.Path(dir_okay=False), default=None,
+              help="With --gif: trained modules (models/<condition>-seed<k>.npz) whose "
+              "recognition is drawn beside the field.")
+@click.option("--json", "as_json", is_flag=True, help="Print the result as JSON.")
+@click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE",
+              help="Set a world parameter, as world.params.KEY in a protocol "
+                   "(e.g. ball_actions=position); repeatable.")
+@user_errors
+def demonstrate(world, behavior, out, seed, gif, models, as_json, overrides):
+    """Run the scripted expert for BEHAVIOR of WORLD from every evaluation placement, write
+    the demonstrations (JSON Lines) and print the expert's success rate."""
+    from repro.pipeline.protocol import world_from_overrides
+    from repro.worlds import demofile
+    from repro.worlds.expert import demonstrate_all
+
+    w = world_from_overrides(world, overrides)
+    names = [b.name for b in w.behaviors]
+    if behavior not in names:
+        raise ReproError(f"unknown behavior {behavior!r} of world {world!r} "
+                         f"(known: {', '.join(names)})")
+    out = out or f"{world}-{behavior}.jsonl"
+    check_output_file(out, "--out")
+    if gif:
+        check_output_file(gif, "--gif")
+    if models:
+        from repro.pipeline.models import load_models
+
+        load_models(models)  # a bad models file is refused before anything is written
+    demos = demonstrate_all(w, names.index(behavior), seed=seed)
+    demofile.write(out, demos)
+    if gif and models:
+        from repro.studies.live import save_recognition_gif
+
+        save_recognition_gif(models, demos[0], gif)
+    elif gif:
+        from repro.worlds.render import save_gif
+
+        save_gif(w, demos[0], gif)
+    rate = sum(d.success for d in demos) / len(demos)
+    if as_json:
+        click.echo(json.dumps({"world": world, "behavior": behavior, "success_rate": rate,
+                               "n": len(demos)}))
+    else:
+        click.echo(f"{world} {behavior}: expert succeeded in {rate:.1%} of {len(demos)} "
+                   f"placements; demonstrations in {out}")
+
+
+@main.command()
+@click.argument("models", type=click.Path(dir_okay=False))
+@click.argument("demos", type=click.Path(dir_okay=False))
+@click.option("--json", "as_json", is_flag=True, help="Print one JSON object per demonstration.")
+@click.option("--method", type=Registered("METHOD", recognizer_names), default=None,
+              help="Recognizer (value_rise: the paper's rise of value; see docs/method.md) "
+              "[default: the one the models were trained with].")
+@click.option("--value", type=Registered("READING", value_reading_names), default=None,
+              help="Value a module reads at the demonstrator's state (binned or "
+              "interpolated) [default: the models' own].")
+@click.option("--gif", type=click.Path(dir_okay=False), default=None,
+              help="Also draw the first demonstration with its recognition as an animated GIF.")
+@user_errors
+def recognize(models, demos, as_json, method, value, gif):
+    """Recognize the demonstrations in DEMOS (JSON Lines) with the trained modules in MODELS
+    (a models/<condition>-seed<k>.npz of a run): which behavior's value rises along each."""
+    import zipfile
+
+    from repro.studies.recognize import recognize as run_recognition
+
+    if not Path(models).is_file():
+        raise ReproError("no such models file (expected models/<condition>-seed<k>.npz of a "
+                         "results directory)", models)
+    if not zipfile.is_zipfile(models):
+        raise ReproError("not a models file written by repro run (expected an .npz archive)",
+                         models)
+    if gif:
+        check_output_file(gif, "--gif")
+    results = run_recognition(models, demos, method=method, value=value)
+    if gif:
+        from repro.studies.live import save_recognition_gif
+        from repro.worlds.demofile import read as read_demos
+
+        save_recognition_gif(models, read_demos(demos)[0], gif, method=method, value=value)
+    if as_json:
+        click.echo(json.dumps(results))
+        return
+    for i, r in enumerate(results):
+        rates = " ".join(f"{k}={v:.2f}" for k, v in r["period_rate"].items())
+        click.echo(f"{i}: label={r['label']} recognized={r['recognized'] or 'none'}  "
+                   f"period rates: {rates}")
+    labelled = [r for r in results if r["label"] is not None]
+    hits = sum(r["recognized"] == r["label"] for r in labelled)
+    unlabelled = len(results) - len(labelled)
+    click.echo(f"{hits} of {len(labelled)} recognized as their label"
+               + (f" ({unlabelled} without a label)" if unlabelled else ""))
+
+
+@main.command()
+@click.argument("world", type=Registered("WORLD", registered_worlds))
+@click.option("--models", type=click.Path(dir_okay=False), default=None,
+              help="Trained modules (models/<condition>-seed<k>.npz of a run): show live "
+              "recognition beside the field.")
+@click.option("--out", type=click.Path(dir_okay=False), default=None,
+              help="Append each kept demonstration to this demonstration file.")
+@click.option("--seed", type=click.IntRange(0), default=0, show_default=True,
+              help="Seed of the start placements.")
+@click.option("--behavior", default=None,
+              help="Label the demonstrations and end each when this behavior's goal is reached.")
+@user_errors
+def play(world, models, out, seed, behavior):
+    """Drive the demonstrator of WORLD yourself in a window (needs the extra `play`): arrows
+    or WASD (tabletop: also the mouse, Space to grasp), Enter keeps a demonstration and starts
+    the next, Backspace discards it, Esc quits. One frame per control period."""
+    from repro.play import play as run_play
+
+    kept = run_play(world, models=models, out=out, seed=seed, behavior=behavior,
+                    log=click.echo)
+    click.echo(f"{len(kept)} demonstration(s) kept" + (f" in {out}" if out and kept else ""))
