@@ -21,6 +21,16 @@ class ReproError(Exception):
         return ": ".join([*parts, self.message])
 
 
+class ReproErrors(ReproError):
+    """Several faults found in one pass (a protocol's validation). ``str`` is the first;
+    ``faults`` holds every one, each a ``ReproError`` printed on its own line."""
+
+    def __init__(self, faults: list[ReproError]):
+        first = faults[0]
+        super().__init__(first.message, first.where, first.key)
+        self.faults = list(faults)
+
+
 class Interrupted(ReproError):
     """The user stopped a run (Ctrl-C); finished work is kept. Exit status 130, as shells do."""
 

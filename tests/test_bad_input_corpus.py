@@ -121,7 +121,7 @@ def test_episodes_and_seeds_options_are_blamed_as_typed(tmp_path):
     (["run", "p.yaml", "--bogus"], ["repro: error: run:", "--bogus", "repro run --help"]),
     (["run", "p.yaml", "--episodes", "0"], ["repro: error: run:", "--episodes"]),
     (["validate", "p.yaml", "--episodes", "3"], ["validate:", "--episodes"]),
-    (["nope"], ["repro: error: repro:", "nope"]),
+    (["nope"], ["repro: error: No such command 'nope'", "see repro --help"]),
     (["run"], ["run:", "PROTOCOL"]),
     (["demonstrate", "chess", "pass"], ["demonstrate:", "chess"]),
 ])

@@ -182,10 +182,10 @@ def test_manifest_keeps_the_record_of_every_run(run_dir, protocol_file, tmp_path
     shutil.copytree(run_dir, out)
     first = json.loads((out / "manifest.json").read_text())
     assert len(first["runs"]) == 1 and first["runs"][0]["trials_run"] == 4
-    assert invoke("run", protocol_file, "--out", out, "--quiet", "--no-plots").exit_code == 0
+    result = invoke("run", protocol_file, "--out", out, "--quiet", "--no-plots")
+    assert result.exit_code == 0 and "nothing to run" in result.output, result.output
     second = json.loads((out / "manifest.json").read_text())
-    assert [r["trials_run"] for r in second["runs"]] == [4, 0]  # the resume ran nothing
-    assert second["runs"][0] == first["runs"][0]
+    assert second == first  # a rerun that computed nothing adds no run
 
 
 def test_a_lone_trial_on_two_workers_gives_the_same_bytes(protocol_file, tmp_path):

@@ -393,6 +393,19 @@ def claims_table(rows: Sequence[dict], world: str, traces: Sequence[dict] | None
 MIN_SEEDS = 2  # an interval over one seed has zero width; it measures nothing about spread
 
 
+def _too_few_seeds(seeds: int) -> str:
+    return f"only {seeds} seed(s) per condition; a verdict needs at least {MIN_SEEDS}"
+
+
+def _shared_reason(claims: Sequence[dict]) -> str | None:
+    """The too-few-seeds reason when every row carries it (then it is said once)."""
+    for seeds in range(MIN_SEEDS):
+        why = _too_few_seeds(seeds)
+        if all(c["detail"].endswith(why) for c in claims):
+            return why
+    return None
+
+
 def _below_two_seeds_inconclusive(claims: list[dict], rows: Sequence[dict], treatment: str,
                                   control: str) -> list[dict]:
     """Every verdict ``inconclusive`` when either condition has fewer than ``MIN_SEEDS``
@@ -401,27 +414,43 @@ def _below_two_seeds_inconclusive(claims: list[dict], rows: Sequence[dict], trea
                 for c in (treatment, control))
     if seeds >= MIN_SEEDS:
         return claims
-    why = f"only {seeds} seed(s) per condition; a verdict needs at least {MIN_SEEDS}"
+    why = _too_few_seeds(seeds)
     return [{**c, "verdict": UNSURE, "detail": f"{c['detail']}; {why}" if c["detail"] else why}
             for c in claims]
 
 
 def claims_markdown(claims: Sequence[dict], title: str | None = None) -> str:
-    """Markdown of a claims table: per claim, its paraphrase and a table of its measured rows."""
+    """Markdown of a claims table: per claim, its paraphrase and a table of its measured rows.
+    Rows that measured nothing (value NaN) are counted, not listed; a reason every row shares
+    (too few seeds) is said once, above the tables."""
     lines = [f"# {title}" if title else "# Claims of the paper, measured", ""]
     if not claims:
         return "\n".join(lines + ["No claims are registered for this world.", ""])
     lines.append("Intervals: 95% percentile bootstrap over seeds. Axis `episode`: episodes of "
                  "both kinds; `own_episodes`: the learner's own trials only. AUC: mean of the "
                  "curve over evaluation points.")
+    shared = _shared_reason(claims)
+    if shared:
+        lines += ["", f"Every verdict is inconclusive: {shared}; run more seeds (`--seeds 2` "
+                  "or more) for intervals and verdicts."]
     for claim in dict.fromkeys(c["claim"] for c in claims):
         mine = [c for c in claims if c["claim"] == claim]
-        lines += ["", f"## {claim}: {mine[0]['statement']}", "",
-                  "| behavior | axis | quantity | value | 95% CI | verdict | detail |",
+        measured = [c for c in mine if not math.isnan(c["value"])]
+        lines += ["", f"## {claim}: {mine[0]['statement']}", ""]
+        if len(measured) < len(mine):
+            lines += [f"{len(mine) - len(measured)} of {len(mine)} quantities not measurable "
+                      "here (NaN: too few seeds or points for a spread, or no demonstration "
+                      "of the behavior).", ""]
+        if not measured:
+            continue
+        lines += ["| behavior | axis | quantity | value | 95% CI | verdict | detail |",
                   "|---|---|---|---:|---|---|---|"]
-        for c in mine:
-            ci = ("—" if math.isnan(c["ci_low"])
+        for c in measured:
+            ci = ("—" if math.isnan(c["ci_low"]) or (shared and c["ci_low"] == c["ci_high"])
                   else f"[{_fmt(c['ci_low'])}, {_fmt(c['ci_high'])}]")
+            detail = c["detail"]
+            if shared:
+                detail = detail.removesuffix(shared).removesuffix("; ") or "—"
             lines.append(f"| {c['behavior']} | {c['axis']} | {c['quantity']} | "
-                         f"{_fmt(c['value'])} | {ci} | {c['verdict']} | {c['detail']} |")
+                         f"{_fmt(c['value'])} | {ci} | {c['verdict']} | {detail} |")
     return "\n".join(lines) + "\n"

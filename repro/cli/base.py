@@ -21,7 +21,8 @@ def user_errors(fn):
         try:
             return fn(*args, **kwargs)
         except ReproError as exc:
-            click.echo(f"repro: error: {exc}", err=True)
+            for fault in getattr(exc, "faults", None) or [exc]:
+                click.echo(f"repro: error: {fault}", err=True)
             if isinstance(exc, Interrupted) and not in_test_runner():
                 # Finished trials are saved and the workers stopped. A worker stopped while it
                 # sent a result leaves the process pool's reader thread waiting forever for
@@ -46,12 +47,19 @@ class _OneLineErrors(click.Group):
     def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
         try:
             rv = super().main(args, prog_name, complete_var, standalone_mode=False, **extra)
+        except click.exceptions.NoArgsIsHelpError as exc:
+            # `repro` alone: the help is what was asked for, not a mistake
+            click.echo(exc.ctx.get_help())
+            click.echo("\nrepro: give a command, e.g. `repro run protocols/soccer-quick.yaml`;"
+                       " `repro COMMAND --help` tells its options", err=True)
+            sys.exit(0)
         except click.ClickException as exc:
             ctx = getattr(exc, "ctx", None)
-            command = ctx.info_name if ctx is not None and ctx.parent is not None else "repro"
-            hint = f" (see repro {command} --help)" if command != "repro" else " (see --help)"
+            sub = ctx is not None and ctx.parent is not None
+            hint = f" (see repro {ctx.info_name} --help)" if sub else " (see repro --help)"
             message = " ".join(exc.format_message().split())
-            click.echo(f"repro: error: {command}: {message}{hint}", err=True)
+            place = f"{ctx.info_name}: " if sub else ""  # the group's own errors need no place
+            click.echo(f"repro: error: {place}{message}{hint}", err=True)
             sys.exit(exc.exit_code)
         except click.exceptions.Abort:
             click.echo("repro: error: aborted", err=True)
@@ -124,6 +132,14 @@ def load_cli_protocol(protocol_path: str, overrides: tuple[str, ...], seeds=None
         if exc.where in typed:
             raise ReproError(exc.message, typed[exc.where], exc.key) from None
         raise
+
+
+def study_dir(study_file: str) -> Path:
+    """Where `repro ablate` writes a study and `repro baselines` reads it, by default:
+    ``runs/<the file's folder>/<its stem>``, so protocols/ablations/soccer.yaml and
+    protocols/baselines/soccer.yaml go to runs/ablations/soccer and runs/baselines/soccer."""
+    p = Path(study_file)
+    return Path("runs") / p.resolve().parent.name / p.stem
 
 
 def check_output_file(path: str, option: str) -> None:

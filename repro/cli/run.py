@@ -8,14 +8,22 @@ from pathlib import Path
 
 import click
 
-from repro.cli.base import check_metrics_rows, load_cli_protocol, main, resolved, user_errors
+from repro.cli.base import (
+    check_metrics_rows,
+    check_output_file,
+    load_cli_protocol,
+    main,
+    resolved,
+    user_errors,
+)
 from repro.errors import ReproError
 
 
 @main.command()
 @click.argument("protocol", type=click.Path(dir_okay=False))
 @click.option("--out", type=click.Path(file_okay=False), default=None,
-              help="Results directory [default: results/<protocol name>].")
+              help="Results directory [default: runs/<protocol name>, git-ignored; the committed "
+              "results/ folders are written only when named here].")
 @click.option("--seeds", type=click.IntRange(1, 10000), default=None,
               help="Trials per condition (overrides the protocol's `seeds`).")
 @click.option("--episodes", type=click.IntRange(1), default=None,
@@ -52,11 +60,13 @@ def run(protocol, out, seeds, episodes, jobs, overrides, force, no_plots, quiet,
         # Interrupting a Dask client makes distributed's own sync() log an internal
         # NameError through tornado; the run's own one-line stop message is what counts.
         logging.getLogger("tornado.application").setLevel(logging.CRITICAL)
-    out_dir = Path(out) if out else Path("results") / proto.name
+    out_dir = Path(out) if out else Path("runs") / proto.name
     jobs = jobs or os.cpu_count() or 1
     run_protocol(proto, out_dir, jobs=jobs, force=force, progress=not quiet,
-                 command=sys.argv, plots=not no_plots, executor=executor, scheduler=scheduler)
-    click.echo(f"results in {out_dir}/ (summary.md, metrics.csv, figures/)")
+                 command=sys.argv, plots=not no_plots, executor=executor, scheduler=scheduler,
+                 log=click.echo)
+    click.echo(f"results in {out_dir}/ (summary.md, metrics.csv, summary.csv, traces.csv"
+               + (")" if no_plots else ", figures/)"))
 
 
 @main.command()
@@ -66,7 +76,8 @@ def run(protocol, out, seeds, episodes, jobs, overrides, force, no_plots, quiet,
 @click.option("--show", is_flag=True, help="Print the resolved protocol, defaults filled in.")
 @user_errors
 def validate(protocol, overrides, show):
-    """Check PROTOCOL; exit 0 when valid, else print FILE:LINE: key.path: fault and exit 2."""
+    """Check PROTOCOL; exit 0 when valid, else print every fault found in one pass (up to 20,
+    one line each: FILE:LINE: key.path: fault, with the closest known name) and exit 2."""
     proto = load_cli_protocol(protocol, overrides)
     if show:
         import yaml
@@ -93,12 +104,21 @@ def plot(results_dir):
 
 @main.command()
 @click.argument("results_dir", type=click.Path(file_okay=False))
+@click.option("--out", type=click.Path(dir_okay=False), default=None,
+              help="Also write the report (Markdown) to this file [default: print only].")
 @user_errors
-def report(results_dir):
+def report(results_dir, out):
     """Print, for each claim of the paper (C1-C6), the measured quantity with its 95% interval
     over seeds and a verdict, from the CSV files of RESULTS_DIR."""
+    from repro.fileio import atomic_write_text
     from repro.pipeline.runner import report as claims_report
 
     path = Path(results_dir)
     check_metrics_rows(path)
-    click.echo(claims_report(path), nl=False)
+    if out:
+        check_output_file(out, "--out")
+    text = claims_report(path)
+    click.echo(text, nl=False)
+    if out:
+        atomic_write_text(Path(out), text)
+        click.echo(f"wrote {out}", err=True)

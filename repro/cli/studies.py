@@ -8,14 +8,15 @@ from pathlib import Path
 
 import click
 
-from repro.cli.base import check_output_file, main, user_errors
+from repro.cli.base import check_output_file, main, study_dir, user_errors
 from repro.errors import ReproError
 
 
 @main.command()
 @click.argument("ablation", type=click.Path(dir_okay=False))
 @click.option("--out", type=click.Path(file_okay=False), default=None,
-              help="Folder of the variants [default: results/ablations/<file name>].")
+              help="Folder of the variants [default: runs/<folder>/<file name>, e.g. "
+              "runs/ablations/soccer for protocols/ablations/soccer.yaml].")
 @click.option("--jobs", type=click.IntRange(1, 512), default=None,
               help="Worker processes [default: the number of cores].")
 @click.option("--variant", "variants", multiple=True,
@@ -28,16 +29,17 @@ def ablate(ablation, out, jobs, variants, quiet):
     comparing observation's advantage per behavior under each reading."""
     from repro.studies.ablation import run_ablation
 
-    out_dir = Path(out) if out else Path("results") / "ablations" / Path(ablation).stem
+    out_dir = Path(out) if out else study_dir(ablation)
     run_ablation(ablation, out_dir, jobs=jobs or os.cpu_count() or 1, progress=not quiet,
                  variants=list(variants) or None)
-    click.echo(f"ablation table in {out_dir}/ablation.md")
+    click.echo(f"ablation table in {out_dir}/ablation.md (also ablation.csv, figures/)")
 
 
 @main.command()
 @click.argument("ablation", type=click.Path(dir_okay=False))
 @click.option("--out", type=click.Path(file_okay=False), default=None,
-              help="Folder of the variants [default: results/baselines/<file name>].")
+              help="Folder of the variants, as given to `repro ablate` [default: "
+              "runs/<folder>/<file name>, as there].")
 @click.option("--no-plots", is_flag=True, help="Write the tables but not the figures.")
 @user_errors
 def baselines(ablation, out, no_plots):
@@ -46,9 +48,11 @@ def baselines(ablation, out, no_plots):
     and latency, also on noisier demonstrations. Writes baselines.md, baselines.csv, figures/."""
     from repro.studies.baselines import run_baselines_report
 
-    out_dir = Path(out) if out else Path("results") / "baselines" / Path(ablation).stem
+    out_dir = Path(out) if out else study_dir(ablation)
     path = run_baselines_report(ablation, out_dir, plots=not no_plots)
     click.echo(path.read_text(), nl=False)
+    click.echo(f"wrote {path} and baselines.csv" + ("" if no_plots else ", figures/")
+               + f" in {out_dir}/", err=True)
 
 
 @main.command()
@@ -107,21 +111,24 @@ def difficulty(results_dirs, out, behaviors):
               help="Whose saved learners to examine.")
 @click.option("--placements", type=click.IntRange(1), default=126, show_default=True,
               help="Evaluation placements for the rollouts (a spread-out subset).")
+@click.option("--out", type=click.Path(file_okay=False), default=None,
+              help="Folder of the tables [default: RESULTS_DIR itself, beside its summary].")
 @click.option("--course", is_flag=True,
               help="Instead, replay each saved learner's learning (without its evaluation) and "
               "measure at every evaluation point when each module was first paid, eta^n on the "
               "successors V^o covers and the share of backups V^o decides; writes course.csv "
               "and course.md.")
 @user_errors
-def mechanisms(results_dir, condition, placements, course):
+def mechanisms(results_dir, condition, placements, out, course):
     """Measure what observation does inside the trained learners of RESULTS_DIR: how much of
     the state space V^o covers, how many greedy choices it changed, and how well the greedy
-    policy on V^o alone succeeds. Writes mechanisms.csv and mechanisms.md there."""
-    from repro.fileio import atomic_write_text, csv_text
+    policy on V^o alone succeeds. Writes mechanisms.csv and mechanisms.md (into --out)."""
+    from repro.fileio import csv_text
     from repro.studies.mechanisms import COLUMNS, mechanisms_markdown
     from repro.studies.mechanisms import mechanisms as measure
 
     path = Path(results_dir)
+    dest = Path(out) if out else path
     if not (path / "protocol.yaml").is_file() or not (path / "models").is_dir():
         raise ReproError("no protocol.yaml and models/ here (not a results directory)",
                          str(path))
@@ -132,18 +139,27 @@ def mechanisms(results_dir, condition, placements, course):
         if not rows:
             raise ReproError(f"no saved learners of condition {condition!r}",
                              str(path / "models"))
-        atomic_write_text(path / "course.csv", csv_text(COURSE_COLUMNS, rows))
         text = course_markdown(rows)
-        atomic_write_text(path / "course.md", text)
-        click.echo(text, nl=False)
+        _write_tables(dest, "course", csv_text(COURSE_COLUMNS, rows), text)
         return
     rows = measure(path, condition=condition, placements=placements)
     if not rows:
         raise ReproError(f"no saved learners of condition {condition!r}", str(path / "models"))
-    atomic_write_text(path / "mechanisms.csv", csv_text(COLUMNS, rows))
-    text = mechanisms_markdown(rows)
-    atomic_write_text(path / "mechanisms.md", text)
-    click.echo(text, nl=False)
+    _write_tables(dest, "mechanisms", csv_text(COLUMNS, rows), mechanisms_markdown(rows))
+
+
+def _write_tables(dest: Path, stem: str, csv: str, markdown: str) -> None:
+    """STEM.csv and STEM.md into ``dest``; the Markdown on stdout, what was written on stderr."""
+    from repro.fileio import atomic_write_text
+
+    try:
+        dest.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise ReproError(f"--out: cannot create the folder ({exc.strerror})", str(dest)) from None
+    atomic_write_text(dest / f"{stem}.csv", csv)
+    atomic_write_text(dest / f"{stem}.md", markdown)
+    click.echo(markdown, nl=False)
+    click.echo(f"wrote {dest / stem}.csv and {dest / stem}.md", err=True)
 
 
 @main.command()

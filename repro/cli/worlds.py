@@ -32,9 +32,10 @@ from repro.errors import ReproError
               help="With --gif: trained modules (models/<condition>-seed<k>.npz) whose "
               "recognition is drawn beside the field.")
 @click.option("--json", "as_json", is_flag=True, help="Print the result as JSON.")
-@click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE",
-              help="Set a world parameter, as world.params.KEY in a protocol "
-                   "(e.g. ball_actions=position); repeatable.")
+@click.option("--set", "overrides", multiple=True, metavar="[world.params.]PARAM=VALUE",
+              help="Set a world parameter, the protocol key world.params.PARAM as in "
+                   "`repro run --set` (the prefix may be left out: ball_actions=position); "
+                   "repeatable.")
 @user_errors
 def demonstrate(world, behavior, out, seed, gif, models, as_json, overrides):
     """Run the scripted expert for BEHAVIOR of WORLD from every evaluation placement, write
@@ -43,7 +44,8 @@ def demonstrate(world, behavior, out, seed, gif, models, as_json, overrides):
     from repro.worlds import demofile
     from repro.worlds.expert import demonstrate_all
 
-    w = world_from_overrides(world, overrides)
+    # the same key path as `repro run --set`, or the parameter alone
+    w = world_from_overrides(world, [o.removeprefix("world.params.") for o in overrides])
     names = [b.name for b in w.behaviors]
     if behavior not in names:
         raise ReproError(f"unknown behavior {behavior!r} of world {world!r} "
@@ -72,7 +74,7 @@ def demonstrate(world, behavior, out, seed, gif, models, as_json, overrides):
                                "n": len(demos)}))
     else:
         click.echo(f"{world} {behavior}: expert succeeded in {rate:.1%} of {len(demos)} "
-                   f"placements; demonstrations in {out}")
+                   f"placements; demonstrations in {out}" + (f", GIF in {gif}" if gif else ""))
 
 
 @main.command()
@@ -80,7 +82,8 @@ def demonstrate(world, behavior, out, seed, gif, models, as_json, overrides):
 @click.argument("demos", type=click.Path(dir_okay=False))
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object per demonstration.")
 @click.option("--method", type=Registered("METHOD", recognizer_names), default=None,
-              help="Recognizer (value_rise: the paper's rise of value; see docs/method.md) "
+              help="Recognizer: value_rise (the paper's rise of value) or inverse_planning "
+              "(which module's greedy moves the observed ones match); see docs/method.md "
               "[default: the one the models were trained with].")
 @click.option("--value", type=Registered("READING", value_reading_names), default=None,
               help="Value a module reads at the demonstrator's state (binned or "
@@ -110,7 +113,7 @@ def recognize(models, demos, as_json, method, value, gif):
 
         save_recognition_gif(models, read_demos(demos)[0], gif, method=method, value=value)
     if as_json:
-        click.echo(json.dumps(results))
+        click.echo(json.dumps(results))  # machine output: JSON only
         return
     for i, r in enumerate(results):
         rates = " ".join(f"{k}={v:.2f}" for k, v in r["period_rate"].items())
@@ -120,7 +123,8 @@ def recognize(models, demos, as_json, method, value, gif):
     hits = sum(r["recognized"] == r["label"] for r in labelled)
     unlabelled = len(results) - len(labelled)
     click.echo(f"{hits} of {len(labelled)} recognized as their label"
-               + (f" ({unlabelled} without a label)" if unlabelled else ""))
+               + (f" ({unlabelled} without a label)" if unlabelled else "")
+               + (f"; GIF of the first in {gif}" if gif else ""))
 
 
 @main.command()

@@ -32,7 +32,7 @@ from pydantic import (
     model_validator,
 )
 
-from repro.errors import ReproError
+from repro.errors import ReproError, ReproErrors
 
 MAX_BYTES = 1 << 20  # a protocol is a page of settings; anything larger is a mistake
 MAX_DEPTH = 12
@@ -490,33 +490,94 @@ def _validate(data: Any, where: str, lines: dict, origin: dict | None = None) ->
     try:
         return Protocol.model_validate(data)
     except ValidationError as exc:
-        err = exc.errors()[0]
-        loc = tuple(str(p) for p in err["loc"] if not str(p).startswith("function-"))
-        loc = tuple(p for p in loc if p not in ("int", "dict[str,int]", "literal['all']"))
-        msg = err["msg"]
-        if len(loc) == 4 and loc[0] == "conditions" and loc[3] == "episodes":
-            # the user wrote the phase as `{learn: N}` or `{observe: N}`: name that key
-            with contextlib.suppress(LookupError, TypeError, ValueError, AttributeError):
-                phase = data["conditions"][loc[1]][int(loc[2])]
-                if isinstance(phase, Mapping) and len(phase) == 1:
-                    loc = (*loc[:3], str(next(iter(phase))))
-        inner = err.get("ctx", {}).get("error")
-        if isinstance(inner, _KeyError):
-            loc, msg = tuple(inner.key.split(".")), inner.message
-        elif err["type"] == "extra_forbidden":
-            msg = "unknown key"
-        elif err["type"] == "missing":
-            msg = "required key is missing"
-        elif "input" in err and err["type"] != "value_error":
-            msg = f"{msg} (got {_short(err['input'])})"
-        msg = msg.removeprefix("Value error, ")
-        raise ReproError(msg, place(loc), ".".join(loc) or None) from None
+        faults = [_fault(err, data, place) for err in exc.errors()[:MAX_FAULTS]]
+        faults.sort(key=_line_of)  # top to bottom of the file; --set faults first
+        raise (ReproErrors(faults) if len(faults) > 1 else faults[0]) from None
     except _KeyError as exc:
         loc = tuple(exc.key.split("."))
         raise ReproError(exc.message, place(loc), exc.key) from None
     except ReproError as exc:  # from the world: an unknown or meaningless world parameter
         loc = ("world", "params", *(exc.key.split(".") if exc.key else ()))
-        raise ReproError(exc.message, place(loc), ".".join(loc)) from None
+        message = exc.message
+        if message.startswith("unknown parameter(s)"):
+            message += _world_param_hint(data)
+        raise ReproError(message, place(loc), ".".join(loc)) from None
+
+
+MAX_FAULTS = 20  # one pass lists this many faults at most
+
+
+def _fault(err: dict, data: dict, place) -> ReproError:
+    """One pydantic error as ``FILE:LINE: key.path: what is wrong``, with the closest known
+    key or value when the fault is a misspelling."""
+    loc = tuple(str(p) for p in err["loc"] if not str(p).startswith("function-"))
+    loc = tuple(p for p in loc if p not in ("int", "dict[str,int]", "literal['all']"))
+    msg = err["msg"]
+    if len(loc) == 4 and loc[0] == "conditions" and loc[3] == "episodes":
+        # the user wrote the phase as `{learn: N}` or `{observe: N}`: name that key
+        with contextlib.suppress(LookupError, TypeError, ValueError, AttributeError):
+            phase = data["conditions"][loc[1]][int(loc[2])]
+            if isinstance(phase, Mapping) and len(phase) == 1:
+                loc = (*loc[:3], str(next(iter(phase))))
+    inner = err.get("ctx", {}).get("error")
+    if isinstance(inner, _KeyError):
+        loc, msg = tuple(inner.key.split(".")), inner.message
+    elif err["type"] == "extra_forbidden":
+        msg = "unknown key" + _did_you_mean(loc[-1], _known_keys(loc[:-1]))
+    elif err["type"] == "missing":
+        msg = "required key is missing"
+    elif "input" in err and err["type"] != "value_error":
+        msg = f"{msg} (got {_short(err['input'])})"
+    msg = msg.removeprefix("Value error, ")
+    known = re.search(r"unknown [\w ]+? '([^']*)'.*?\(known: ([^)]*)\)", msg)
+    if known:
+        msg += _did_you_mean(known.group(1), known.group(2).split(", "))
+    return ReproError(msg, place(loc), ".".join(loc) or None)
+
+
+def _line_of(fault: ReproError) -> int:
+    found = re.search(r":(\d+)$", fault.where or "")
+    return int(found.group(1)) if found else 0
+
+
+def _did_you_mean(typed: str, known: Sequence[str]) -> str:
+    import difflib
+
+    close = difflib.get_close_matches(typed, list(known), n=1, cutoff=0.6)
+    return f"; did you mean {close[0]!r}?" if close else ""
+
+
+def _known_keys(path: tuple[str, ...]) -> list[str]:
+    """The keys the protocol allows at ``path`` (a mapping of the schema), else none."""
+    import typing
+
+    model: Any = Protocol
+    for part in path:
+        field = model.model_fields.get(part)
+        inner = [a for a in (field.annotation, *typing.get_args(field.annotation))
+                 if isinstance(a, type) and issubclass(a, BaseModel)] if field else []
+        if not inner:
+            return []
+        model = inner[0]
+    return list(model.model_fields)
+
+
+def _world_param_hint(data: dict) -> str:
+    """``did you mean`` for the unknown world parameters of ``data`` that are near a known one."""
+    import dataclasses
+    import difflib
+
+    from repro.worlds import world_class
+
+    with contextlib.suppress(LookupError, TypeError, AttributeError, ReproError):
+        fields = [f.name for f in dataclasses.fields(world_class(data["world"]["name"]).Params)]
+        hints = []
+        for key in data["world"].get("params", {}):
+            close = difflib.get_close_matches(key, fields, n=1, cutoff=0.6)
+            if key not in fields and close:
+                hints.append(f"{close[0]!r} for {key!r}")
+        return f"; did you mean {', '.join(hints)}?" if hints else ""
+    return ""
 
 
 def _short(value: Any) -> str:

@@ -97,10 +97,14 @@ class ResultsDir:
             finished = any(self.trials.glob("*.json"))
             # A directory without one finished trial (a run that crashed at once) holds
             # nothing to lose, so the corrected protocol may claim it without --force.
+            if old is None and finished:
+                # identity.json unreadable: the finished trials still carry their identity
+                old = _trials_identity(self.trials)
             if old != protocol.identity() and finished and not force:
-                raise ReproError(
-                    "holds the results of a different protocol; choose another --out or "
-                    "pass --force to replace them", str(self.path))
+                what = _differences(self.path, protocol)
+                raise ReproError(f"holds the results of a different protocol ({what}); choose "
+                                 "another --out, or pass --force to replace them",
+                                 str(self.path))
             if old != protocol.identity():
                 self._remove_outputs()
         storage.write_json(existing, {"identity": protocol.identity(), "name": protocol.name})
@@ -169,6 +173,49 @@ class ResultsDir:
 
     def load_trial(self, key: TrialKey) -> dict:
         return json.loads(self.trial_file(key).read_text())
+
+
+def _trials_identity(trials: Path) -> str | None:
+    """The identity the finished trial files agree on (None if they are unreadable or differ)."""
+    found = set()
+    for f in trials.glob("*.json"):
+        try:
+            found.add(json.loads(f.read_text()).get("identity"))
+        except (OSError, ValueError, AttributeError):
+            return None
+    return found.pop() if len(found) == 1 else None
+
+
+def _differences(path: Path, protocol: Protocol, limit: int = 6) -> str:
+    """The key paths where the stored protocol.yaml and ``protocol`` differ, for the refusal."""
+    import yaml
+
+    def flat(data, prefix=()):
+        if isinstance(data, dict):
+            for k, v in data.items():
+                yield from flat(v, (*prefix, str(k)))
+        else:
+            yield ".".join(prefix), data
+
+    try:
+        stored = yaml.safe_load((path / "protocol.yaml").read_text())
+    except (OSError, yaml.YAMLError):
+        return "its protocol.yaml is unreadable"
+    if not isinstance(stored, dict):
+        return "its protocol.yaml is unreadable"
+    old, new = dict(flat(stored)), dict(flat(protocol.to_data()))
+    ignored = {"seeds", "observation.demonstrations"}  # not part of the identity
+    keys = [k for k in sorted(old.keys() | new.keys())
+            if old.get(k) != new.get(k) and k not in ignored]
+    if not keys:
+        return "the same keys, another version of repro"
+    shown = ", ".join(f"{k}: {_short(old.get(k))} -> {_short(new.get(k))}" for k in keys[:limit])
+    return f"differs in {shown}" + (f" and {len(keys) - limit} more" if len(keys) > limit else "")
+
+
+def _short(value) -> str:
+    text = "(absent)" if value is None else json.dumps(value)
+    return text if len(text) <= 30 else text[:27] + "..."
 
 
 # ---------------------------------------------------------------------------------------------
@@ -267,10 +314,12 @@ def run_protocol(
     plots: bool = True,
     executor: str = "local",
     scheduler: str | None = None,
+    log=None,
 ) -> Path:
     """Run every trial of ``protocol`` into ``out`` (resuming), then write the tables and
     figures. ``executor`` is ``local`` (a process pool of ``jobs``), ``dask`` (the cluster at
-    ``scheduler``) or ``dask-local`` (a LocalCluster of ``jobs`` workers). Returns ``out``."""
+    ``scheduler``) or ``dask-local`` (a LocalCluster of ``jobs`` workers). ``log`` gets a line
+    when every trial was already finished. Returns ``out``."""
     from tqdm import tqdm
 
     started = time.time()
@@ -303,6 +352,10 @@ def run_protocol(
                                        jobs=jobs, per_trial=per_trial)
         except KeyboardInterrupt as exc:
             bar.close()
+            # the trials this run finished count too: a resumed run's manifest lists it
+            _write_manifest(out, protocol, keys, _run_record(
+                command, started, finished[0] - (len(keys) - len(todo)), jobs, executor, git,
+                stopped="interrupted"))
             term = isinstance(exc, StopSignal) and exc.signum == signal.SIGTERM
             raise (Terminated if term else Interrupted)(
                 f"{'terminated (SIGTERM)' if term else 'interrupted'}; {finished[0]} of "
@@ -310,33 +363,51 @@ def run_protocol(
                 str(out)) from None
         finally:
             bar.close()
-        aggregate(results, protocol, keys, plots=plots)
-        this_run = {
-            "command": list(command) if command is not None else sys.argv,
-            "started": _dt.datetime.fromtimestamp(started, _dt.timezone.utc).isoformat(),
-            "seconds": round(time.time() - started, 3),
-            "trials_run": len(todo),
-            "jobs": jobs,
-            "executor": executor,
-            "host": {"name": platform.node(), "machine": platform.machine(),
-                     "cpus": os.cpu_count()},
-            "versions": _versions(),
-            "git": git,
-        }
-        storage.write_json(out / "manifest.json", {
-            "protocol": protocol.name,
-            "identity": identity,
-            "seeds": protocol.seeds,
-            "conditions": list(protocol.conditions),
-            "trials_total": len(keys),
-            **this_run,
-            # Every invocation that wrote here, oldest first: a resumed run keeps the record of
-            # the runs that computed the trials it kept.
-            "runs": [*_previous_runs(out / "manifest.json", identity), this_run],
-        })
+        if not todo and log is not None:
+            log(f"{protocol.name}: all {len(keys)} trials were already finished in {out}/; "
+                "nothing to run (figures are redrawn only where missing or their tables "
+                f"changed; `repro plot {out}` redraws all)")
+        aggregate(results, protocol, keys, plots=plots, only_changed=not todo)
+        if todo or not (out / "manifest.json").exists():
+            _write_manifest(out, protocol, keys, _run_record(command, started, len(todo), jobs,
+                                                             executor, git))
     finally:
         results.close()
     return out
+
+
+def _run_record(command, started: float, trials_run: int, jobs: int, executor: str, git: dict,
+                stopped: str | None = None) -> dict:
+    """One invocation of ``repro run`` as the manifest records it."""
+    record = {
+        "command": list(command) if command is not None else sys.argv,
+        "started": _dt.datetime.fromtimestamp(started, _dt.timezone.utc).isoformat(),
+        "seconds": round(time.time() - started, 3),
+        "trials_run": trials_run,
+        "jobs": jobs,
+        "executor": executor,
+        "host": {"name": platform.node(), "machine": platform.machine(),
+                 "cpus": os.cpu_count()},
+        "versions": _versions(),
+        "git": git,
+    }
+    if stopped:
+        record["stopped"] = stopped
+    return record
+
+
+def _write_manifest(out: Path, protocol: Protocol, keys: Sequence[TrialKey], this_run: dict):
+    storage.write_json(out / "manifest.json", {
+        "protocol": protocol.name,
+        "identity": protocol.identity(),
+        "seeds": protocol.seeds,
+        "conditions": list(protocol.conditions),
+        "trials_total": len(keys),
+        **this_run,
+        # Every invocation that finished trials here, oldest first, interrupted ones included:
+        # a resumed run keeps the record of the runs that computed the trials it kept.
+        "runs": [*_previous_runs(out / "manifest.json", protocol.identity()), this_run],
+    })
 
 
 def report(results_dir: Path) -> str:
@@ -354,9 +425,10 @@ def report(results_dir: Path) -> str:
 
 
 def aggregate(results: ResultsDir, protocol: Protocol, keys: Sequence[TrialKey],
-              plots: bool = True) -> None:
+              plots: bool = True, only_changed: bool = False) -> None:
     """metrics.csv, traces.csv, diagnostics.json, summary.csv, summary.md and figures from
-    the trial files, in trial order (so the bytes never depend on completion order)."""
+    the trial files, in trial order (so the bytes never depend on completion order). With
+    ``only_changed`` the figures are drawn only if a table they read changed or none exist."""
     from repro.analysis import plots as plotting
     from repro.analysis import tables
 
@@ -369,6 +441,8 @@ def aggregate(results: ResultsDir, protocol: Protocol, keys: Sequence[TrialKey],
         traces.extend(data["traces"])
         diagnostics[key.stem] = data["diagnostics"]
     path = results.path
+    inputs = ("metrics.csv", "traces.csv", "summary.csv")
+    before = [_bytes_or_none(path / name) for name in inputs]
     columns = METRIC_COLUMNS + recognizer_columns(protocol.evaluation.recognizers)
     storage.atomic_write_text(path / "metrics.csv", storage.csv_text(columns, metrics))
     storage.atomic_write_text(path / "traces.csv", storage.csv_text(TRACE_COLUMNS, traces))
@@ -377,5 +451,13 @@ def aggregate(results: ResultsDir, protocol: Protocol, keys: Sequence[TrialKey],
     tables.write_summary_csv(rows, path / "summary.csv")
     storage.atomic_write_text(path / "summary.md", tables.summary_markdown(rows) + "\n" +
                               report(path))
-    if plots:
+    changed = before != [_bytes_or_none(path / name) for name in inputs]
+    if plots and (not only_changed or changed or not any(results.figures.glob("*.png"))):
         plotting.plot_all(path)
+
+
+def _bytes_or_none(path: Path) -> bytes | None:
+    try:
+        return path.read_bytes()
+    except OSError:
+        return None
