@@ -140,7 +140,7 @@ def test_recognize_prints_the_set_and_the_answer_and_counts_the_named_right(tmp_
 def test_answers_counts_every_demonstration_once_per_rule_and_models_file(tmp_path):
     from repro.studies.answers import accuracy_by_seed, answer_rows
 
-    rows, budget = answer_rows(ROOT / "results" / "tabletop-quick", placements=27)
+    rows, budget, why = answer_rows(ROOT / "results" / "tabletop-quick", placements=27)
     per = {}
     for r in rows:
         key = (r["condition"], r["seed"], r["rule"], r["shown"])
@@ -150,11 +150,31 @@ def test_answers_counts_every_demonstration_once_per_rule_and_models_file(tmp_pa
     rules = {k[2] for k in per}
     assert rules == set(ANSWERS.names())
     acc = accuracy_by_seed(rows, "observation", "rewarded", "blue_to_magenta")
+    # every demonstration the default rule named wrong has one reason
+    for w in why:
+        wrong = sum(r["count"] for r in rows if (r["condition"], r["seed"], r["rule"],
+                    r["shown"]) == (w["condition"], w["seed"], "rewarded", w["shown"])
+                    and r["named"] != w["shown"])
+        assert 0 < w["count"] <= wrong
     # the budget adds up: every step 1..T-1 is above, lost before the first rise or after
     for b in budget:
         assert b["demonstrations"] == 3
         assert b["above"] + b["lost_before_first_rise"] + b["lost_after"] == b["steps"]
-    observed, _ = answer_rows(ROOT / "results" / "tabletop-quick", placements=27,
+    observed, _, _ = answer_rows(ROOT / "results" / "tabletop-quick", placements=27,
                               view="observed")
     assert {r["view"] for r in observed} == {"observed"}
     assert all(0.0 <= a <= 1.0 for a in acc) and len(acc) == len({k[1] for k in per})
+
+
+def test_why_wrong_tells_the_reasons_apart():
+    from repro.studies.answers import why_wrong
+
+    flat = np.full((3, 6), 0.5)
+    assert why_wrong(flat, flags(6, {}), 2, T) == "nothing_above"
+    g = G.copy()
+    g[2] = 0.5
+    assert why_wrong(g, flags(6, {0: [2]}), 2, T) == "never_above"
+    assert why_wrong(G, flags(6, {0: [3], 2: [3]}), 2, T) == "tie_same_step"
+    # the tail is the last 3 steps (3, 4, 5): module 1 first paid at 4, after pass at 2
+    assert why_wrong(G, flags(6, {2: [2], 1: [4]}), 2, T) == "other_goal_in_tail"
+    assert why_wrong(G, flags(6, {2: [0], 1: [1]}), 2, T) == "other"

@@ -2,7 +2,8 @@
 
 ``repro.cli.base`` holds the group and what every command shares; the commands live in
 ``run`` (run, validate, plot, report), ``studies`` (ablate, baselines, difficulty, mechanisms,
-answers, bench) and ``worlds`` (demonstrate, recognize, play). Importing them registers them on ``main``.
+answers, bench) and ``worlds`` (demonstrate, recognize, play). Importing them registers them
+on ``main``.
 """
 
 from repro.cli import run, studies, worlds  # noqa: F401  (registers the commands)

@@ -204,22 +204,30 @@ def answers(results_dir, out, placements, view):
     RESULTS_DIR name the scripted expert's demonstrations of every behavior from every
     evaluation placement, under every rule side by side (confusion matrices shown x named)."""
     from repro.fileio import atomic_write_text, csv_text
-    from repro.studies.answers import BUDGET_COLUMNS, COLUMNS, answer_rows, answers_markdown
+    from repro.studies.answers import (
+        BUDGET_COLUMNS,
+        COLUMNS,
+        WHY_COLUMNS,
+        answer_rows,
+        answers_markdown,
+    )
 
     if out:
         check_output_file(out, "--out")
-    rows, budget = answer_rows(results_dir, placements=placements, view=view,
+    rows, budget, why = answer_rows(results_dir, placements=placements, view=view,
                                progress=lambda name: click.echo(f"named with {name}", err=True))
     from repro.pipeline.models import load_models
 
     world = load_models(sorted(Path(results_dir, "models").glob("*.npz"))[0])[0].name
-    text = answers_markdown(rows, budget, world)
+    text = answers_markdown(rows, budget, why, world)
     if out:
         atomic_write_text(out, text + "\n")
         csv_path = Path(out).with_suffix(".csv")
         budget_path = Path(out).with_name(Path(out).stem + "-budget.csv")
+        why_path = Path(out).with_name(Path(out).stem + "-why.csv")
         atomic_write_text(csv_path, csv_text(COLUMNS, rows))
         atomic_write_text(budget_path, csv_text(BUDGET_COLUMNS, budget))
-        click.echo(f"wrote {out}, {csv_path} and {budget_path}")
+        atomic_write_text(why_path, csv_text(WHY_COLUMNS, why))
+        click.echo(f"wrote {out}, {csv_path}, {budget_path} and {why_path}")
     else:
         click.echo(text)

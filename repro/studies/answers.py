@@ -22,12 +22,43 @@ import numpy as np
 
 from repro.analysis.stats import bootstrap_ci
 from repro.errors import ReproError
-from repro.learning.answers import ANSWERS
+from repro.learning.answers import ANSWERS, DEFAULT_ANSWER
 from repro.pipeline.models import load_models
 from repro.studies.recognize import recognition_settings
 
 MODEL_FILE = re.compile(r"^(?P<condition>[A-Za-z0-9_.-]+)-seed(?P<seed>\d+)\.npz$")
 COLUMNS = ("view", "condition", "seed", "rule", "shown", "named", "count")
+WHY_COLUMNS = ("view", "condition", "seed", "shown", "reason", "count")
+TAIL = 3  # the watched tail of demonstrate_all's demonstrations (observation.tail's default)
+
+# Why the default rule did not name the shown behavior, in the order they are tested.
+REASONS = {
+    "never_above": "the shown behavior's reliability never above the threshold",
+    "nothing_above": "no behavior above the threshold (nothing named)",
+    "tie_same_step": "a tie: another goal first seen at the same step as the shown one's",
+    "other_goal_in_tail": "another goal first seen in the watched tail, after the shown one's",
+    "other": "another answer",
+}
+
+
+def why_wrong(g: np.ndarray, flags: np.ndarray, shown: int, threshold: float) -> str:
+    """Why ``rewarded`` did not name module ``shown`` on one demonstration (a key of
+    ``REASONS``). ``g`` (M, T), ``flags`` (T, M) as for the answer rules."""
+    if not (g[:, 1:] > threshold).any():
+        return "nothing_above"
+    if not (g[shown, 1:] > threshold).any():
+        return "never_above"
+    paid = {i: int(np.argmax(flags[:, i])) for i in range(g.shape[0])
+            if flags[:, i].any() and (g[i, 1:] > threshold).any()}
+    if shown in paid:
+        mine = paid[shown]
+        if any(t == mine for i, t in paid.items() if i != shown):
+            return "tie_same_step"
+        if any(t > mine and t >= g.shape[1] - TAIL for i, t in paid.items() if i != shown):
+            return "other_goal_in_tail"
+    return "other"
+
+
 BUDGET_COLUMNS = ("view", "condition", "seed", "shown", "demonstrations", "steps",
                   "above", "lost_before_first_rise", "lost_after")
 
@@ -58,12 +89,14 @@ def _views(world, demo, view: str, index: int):
 
 def answer_rows(results_dir: str | Path, rules: tuple[str, ...] | None = None,
                 placements: int | None = None, view: str = "true",
-                progress=None) -> tuple[list[dict], list[dict]]:
-    """(answer rows, budget rows). Answer rows: (view, condition, seed, rule, shown, named,
-    count), how many demonstrations of ``shown`` each rule named ``named`` (a behavior,
+                progress=None) -> tuple[list[dict], list[dict], list[dict]]:
+    """(answer rows, budget rows, why rows). Answer rows: (view, condition, seed, rule, shown,
+    named, count), how many demonstrations of ``shown`` each rule named ``named`` (a behavior,
     ``none`` or ``tie``) with the models of (condition, seed). Budget rows: per (condition,
     seed, shown) the steps 1..T-1 of the shown behavior's demonstrations in all, above the
-    threshold, below it before its first rise above, and below it after. ``placements``: use
+    threshold, below it before its first rise above, and below it after. Why rows: per
+    (condition, seed, shown) how many demonstrations the default rule did not name right, for
+    each reason of ``REASONS``. ``placements``: use
     every k-th evaluation placement, for a quick look (default: all)."""
     from repro.pipeline.components import build_recognition
     from repro.worlds.expert import demonstrate_all
@@ -84,7 +117,7 @@ def answer_rows(results_dir: str | Path, rules: tuple[str, ...] | None = None,
     for j, name in enumerate(names):
         shown = demonstrate_all(world, j, seed=0)[:: placements or 1]
         seen_by_shown[name] = [_views(world, d, view, k) for k, d in enumerate(shown)]
-    rows, budget = [], []
+    rows, budget, why = [], [], []
     order = {n: k for k, n in enumerate([*names, "tie", "none"])}
     for path in files:
         match = MODEL_FILE.match(path.name)
@@ -98,6 +131,7 @@ def answer_rows(results_dir: str | Path, rules: tuple[str, ...] | None = None,
         cols = [names.index(m.name) for m in modules]
         mod_names = [m.name for m in modules]
         counts: dict[tuple[str, str, str], int] = {}
+        reasons: dict[tuple[str, str], int] = {}
         for shown, views in seen_by_shown.items():
             own = mod_names.index(shown) if shown in mod_names else None
             tally = {"demonstrations": 0, "steps": 0, "above": 0, "lost_before_first_rise": 0,
@@ -108,6 +142,9 @@ def answer_rows(results_dir: str | Path, rules: tuple[str, ...] | None = None,
                 for rule in rules:
                     named = _named(ANSWERS.member(rule).factory(g, flags, thr), mod_names)
                     counts[(rule, shown, named)] = counts.get((rule, shown, named), 0) + 1
+                    if rule == DEFAULT_ANSWER and named != shown and own is not None:
+                        key = (shown, why_wrong(g, flags, own, thr))
+                        reasons[key] = reasons.get(key, 0) + 1
                 if own is not None:
                     above = g[own, 1:] > thr
                     first = int(np.argmax(above)) if above.any() else len(above)
@@ -124,9 +161,14 @@ def answer_rows(results_dir: str | Path, rules: tuple[str, ...] | None = None,
                                                 order[kv[0][2]])):
             rows.append({"view": view, "condition": condition, "seed": seed, "rule": rule,
                          "shown": shown, "named": named, "count": n})
+        for (shown, reason), n in sorted(reasons.items(),
+                                         key=lambda kv: (order[kv[0][0]], list(REASONS).index(
+                                             kv[0][1]))):
+            why.append({"view": view, "condition": condition, "seed": seed, "shown": shown,
+                        "reason": reason, "count": n})
         if progress:
             progress(path.name)
-    return rows, budget
+    return rows, budget, why
 
 
 def accuracy_by_seed(rows: list[dict], condition: str, rule: str, shown: str) -> list[float]:
@@ -141,7 +183,8 @@ def accuracy_by_seed(rows: list[dict], condition: str, rule: str, shown: str) ->
     return [right.get(s, 0) / n for s, n in sorted(total.items())]
 
 
-def answers_markdown(rows: list[dict], budget: list[dict], world: str, rng_seed: int = 0) -> str:
+def answers_markdown(rows: list[dict], budget: list[dict], why: list[dict], world: str,
+                     rng_seed: int = 0) -> str:
     """The tables: per condition, the share named right per shown behavior and rule (mean over
     seeds, with its 95% bootstrap interval); where the shown behavior's period rate goes; then
     per condition and rule the confusion matrix shown x named pooled over seeds."""
@@ -187,6 +230,19 @@ def answers_markdown(rows: list[dict], budget: list[dict], world: str, rng_seed:
                 f"| {condition} | {shown} | {sum(b['above'] for b in sel) / steps:.2f} | "
                 f"{sum(b['lost_before_first_rise'] for b in sel) / steps:.2f} | "
                 f"{sum(b['lost_after'] for b in sel) / steps:.2f} |")
+    lines.append("")
+    lines += [f"## Why `{DEFAULT_ANSWER}` did not name the shown behavior", "",
+              "Share of the shown behavior's demonstrations, pooled over seeds.", "",
+              "| condition | shown | " + " | ".join(REASONS.values()) + " |",
+              "|---|---|" + "---|" * len(REASONS)]
+    for condition in conditions:
+        for shown in shown_all:
+            total = sum(r["count"] for r in rows if (r["condition"], r["shown"], r["rule"]) ==
+                        (condition, shown, rules[0])) or 1
+            sel = [w for w in why if (w["condition"], w["shown"]) == (condition, shown)]
+            cells = [_share(sum(w["count"] for w in sel if w["reason"] == k) / total)
+                     for k in REASONS]
+            lines.append(f"| {condition} | {shown} | " + " | ".join(cells) + " |")
     lines.append("")
     for condition in conditions:
         for rule in rules:
