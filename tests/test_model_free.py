@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from repro.learning import BehaviorModule, Quantizer
-from repro.learning.model_free import DynaQModule, QLearningModule, module_class
+from repro.learning.model_free import DynaQModule, QLearningModule
+from repro.learning.tabular import LEARNER_KINDS
 
 
 def line(cls=QLearningModule, bins=4, actions=3, **kw):
@@ -139,10 +140,10 @@ def test_state_dict_round_trip_is_exact(cls, tmp_path):
         s = int(rng.integers(4))
         m.record(s, int(rng.integers(3)), int(rng.integers(5)))
     d = m.state_dict()
-    assert str(d["kind"]) == cls.kind
+    assert str(d["kind"]) == {QLearningModule: "q_learning", DynaQModule: "dyna_q"}[cls]
     np.savez(tmp_path / "m.npz", **d)
     with np.load(tmp_path / "m.npz", allow_pickle=False) as f:
-        r = module_class(str(f["kind"])).from_state_dict({k: f[k] for k in f.files})
+        r = LEARNER_KINDS.get(str(f["kind"])).from_state_dict({k: f[k] for k in f.files})
     d2 = r.state_dict()
     assert d.keys() == d2.keys()
     for k in d:
@@ -204,6 +205,6 @@ def test_acting_and_errors():
     with pytest.raises(ValueError):
         line(DynaQModule, planning_steps=-1)
     with pytest.raises(ValueError):
-        module_class("sarsa")
+        LEARNER_KINDS.get("sarsa")
     states = m.project(np.array([[0.5], [3.2]]), np.array([False, True]))
     np.testing.assert_array_equal(states, [0, m.goal])

@@ -19,12 +19,17 @@ from __future__ import annotations
 import numpy as np
 
 from repro.learning.planning import MAX_SWEEPS, segment_starts
+from repro.registry import Registry
 from repro.schema import TIE_TOL
 
+# How observation enters a model-based module's planning; a saved module records its
+# backup's name here and its constructor's arguments (``params()``).
+BACKUPS = Registry("backup")
 ETA_COUNTS = ("transition", "pair", "state")
 MAX_GATE_ROUNDS = 5
 
 
+@BACKUPS.register("paper")
 class PaperBackup:
     """The paper's rule: ``Q(s,a) = sum_s' P(s'|s,a) [R(s') + gamma V'(s')]`` with
     ``V'(s') = max(V(s'), eta^n V^o(s'))``.
@@ -37,8 +42,6 @@ class PaperBackup:
     Untried pairs follow the module's ``untried`` rule: ``"zero"``, or ``"self_loop"``
     ``R(s) + gamma * max(V(s), V^o(s))``.
     """
-
-    name = "paper"
 
     def __init__(self, eta: float = 0.9, eta_count: str = "transition"):
         if eta_count not in ETA_COUNTS:
@@ -172,6 +175,7 @@ def dirichlet_mean_sd(prob: np.ndarray, values: np.ndarray, starts: np.ndarray,
     return mean, np.sqrt(var)
 
 
+@BACKUPS.register("implicit_imitation")
 class ImplicitImitationBackup:
     """Price & Boutilier's augmented Bellman backup with confidence testing (JAIR 2003, sec. 4).
 
@@ -223,8 +227,6 @@ class ImplicitImitationBackup:
         c: confidence multiplier (``c >= 0``; 0 turns the gate into a plain comparison of
             means).
     """
-
-    name = "implicit_imitation"
 
     def __init__(self, c: float = 1.0):
         if not c >= 0.0:
@@ -358,13 +360,3 @@ class ImplicitImitationBackup:
         """(T,) the augmented ``V(s)``; ``R(goal)`` at the goal state."""
         s = np.asarray(states, dtype=np.int64)
         return np.where(s == module.goal, module.reward_model[module.goal], module.V[s])
-
-
-BACKUPS = {PaperBackup.name: PaperBackup, ImplicitImitationBackup.name: ImplicitImitationBackup}
-
-
-def make_backup(name: str, params: dict):
-    """A backup by its ``name`` and ``params()``; ``ValueError`` for an unknown name."""
-    if name not in BACKUPS:
-        raise ValueError(f"unknown backup {name!r}; known: {sorted(BACKUPS)}")
-    return BACKUPS[name](**params)

@@ -32,6 +32,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from repro.learning.recognition import RECOGNIZERS
+
 
 def boltzmann(q: np.ndarray, beta: float) -> np.ndarray:
     """(A,) ``exp(beta q) / sum exp(beta q)``, computed stably."""
@@ -40,6 +42,9 @@ def boltzmann(q: np.ndarray, beta: float) -> np.ndarray:
     return e / e.sum()
 
 
+@RECOGNIZERS.register("inverse_planning", help="Bayesian inverse planning (Baker, Saxe & "
+                      "Tenenbaum 2009): the posterior over goals of a Boltzmann-rational "
+                      "demonstrator")
 class InversePlanning:
     """Goal posterior of every module along a demonstration.
 

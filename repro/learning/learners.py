@@ -16,48 +16,20 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from repro.learning.model_free import DynaQModule, QLearningModule, module_class
+from repro.learning import model_free  # noqa: F401 - registers q_learning and dyna_q
 from repro.learning.module import BehaviorModule
 from repro.learning.observation import ObservationHistory, observe_trajectory_rewards
 from repro.learning.recognizers import Recognition
-from repro.learning.registry import Registry
+from repro.learning.tabular import LEARNER_KINDS
 
-LEARNER_KINDS = Registry("learner.kind")
-
-
-@LEARNER_KINDS.register("model_based")
-def model_based(name, var_index, quantizer, n_actions, **options) -> BehaviorModule:
-    """The paper's modules: forward and reward models, planned by value iteration."""
-    keep = ("gamma", "eta", "eta_count", "untried", "tol", "backup")
-    return BehaviorModule(name, var_index, quantizer, n_actions,
-                          **{k: v for k, v in options.items() if k in keep})
-
-
-@LEARNER_KINDS.register("q_learning")
-def q_learning(name, var_index, quantizer, n_actions, **options) -> QLearningModule:
-    """Tabular Q-learning on the same binned states; observation as potential-based shaping
-    with the observed value (Ng, Harada & Russell 1999)."""
-    keep = ("gamma", "alpha", "tol")
-    return QLearningModule(name, var_index, quantizer, n_actions,
-                           **{k: v for k, v in options.items() if k in keep})
-
-
-@LEARNER_KINDS.register("dyna_q")
-def dyna_q(name, var_index, quantizer, n_actions, **options) -> DynaQModule:
-    """Dyna-Q: Q-learning plus planning_steps backups from a learned sample model per real
-    step; observation as potential-based shaping, as for q_learning."""
-    keep = ("gamma", "alpha", "tol", "planning_steps", "rng")
-    return DynaQModule(name, var_index, quantizer, n_actions,
-                       **{k: v for k, v in options.items() if k in keep})
+__all__ = ["LEARNER_KINDS", "Learner", "module_from_state"]
 
 
 def module_from_state(state) -> object:
-    """Rebuild a module of any kind from its ``state_dict()`` (a ``kind`` entry names a
-    model-free module; without one it is the paper's model-based module)."""
-    if "kind" in state:
-        kind = str(state["kind"])
-        return module_class(kind).from_state_dict(state)
-    return BehaviorModule.from_state_dict(state)
+    """Rebuild a module of any kind from its ``state_dict()``: its ``kind`` entry names the
+    member of ``LEARNER_KINDS``; the paper's model-based module's files carry none."""
+    kind = str(state["kind"]) if "kind" in state else LEARNER_KINDS.name_of(BehaviorModule)
+    return LEARNER_KINDS.get(kind).from_state_dict(state)
 
 
 class Learner:

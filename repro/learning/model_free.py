@@ -23,15 +23,16 @@ import json
 
 import numpy as np
 
-from repro.learning.module import TIE_TOL
-from repro.learning.planning import chain_counts, evaluate_chain_sparse
 from repro.learning.quantizer import Quantizer
+from repro.learning.tabular import LEARNER_KINDS, TabularModule
 
-KINDS = ("q_learning", "dyna_q")
 _BIT_GENERATORS = ("PCG64", "PCG64DXSM", "MT19937", "Philox", "SFC64")
 
 
-class QLearningModule:
+@LEARNER_KINDS.register("q_learning", help="tabular Q-learning on the same binned states; "
+                        "observation as potential-based shaping with the observed value "
+                        "(Ng, Harada & Russell 1999)")
+class QLearningModule(TabularModule):
     """Tabular Q-learning for one behavior, off-policy from every own transition.
 
     Args:
@@ -51,8 +52,6 @@ class QLearningModule:
             ``set_observed``.
     """
 
-    kind = "q_learning"
-
     def __init__(
         self,
         name: str,
@@ -64,29 +63,11 @@ class QLearningModule:
         alpha: float = 0.1,
         tol: float = 1e-8,
     ):
-        if not 0.0 <= gamma <= 1.0:
-            raise ValueError("need 0 <= gamma <= 1")
+        super().__init__(name, var_index, quantizer, n_actions, gamma, tol)
         if not 0.0 < alpha <= 1.0:
             raise ValueError("need 0 < alpha <= 1")
-        if len(var_index) != quantizer.n_vars:
-            raise ValueError("var_index needs one position per quantizer variable")
-        self.name = str(name)
-        self.var_index = tuple(int(i) for i in var_index)
-        self.quantizer = quantizer
-        self.n_actions = int(n_actions)
-        self.gamma = float(gamma)
         self.alpha = float(alpha)
-        self.tol = float(tol)
-        self.goal = quantizer.n_states
-        self.n_states = quantizer.n_states + 1
-        S, A = self.n_states, self.n_actions
-        self.Q = np.zeros((S, A))
-        self.observed_value = np.zeros(S)
-        self._pair_n = np.zeros(S * A, dtype=np.int64)
-        self._r_sum = np.zeros(S)
-        self._r_n = np.zeros(S)
-        self._R: np.ndarray | None = None
-        self._obs = (np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0, np.int64))
+        self.Q = np.zeros((self.n_states, self.n_actions))
         # Distinct own transitions in insertion order (Dyna-Q samples its model from them;
         # Q-learning keeps them only for ``stats``): code -> entry, and per entry its parts.
         self._entry: dict[int, int] = {}
@@ -95,37 +76,9 @@ class QLearningModule:
         self._dst: list[int] = []
         self._cnt: list[int] = []
         self._rew: list[float] = []  # reward sum per entry
-        self._total = 0
-        self._self_loops = 0
         self.backups = 0  # Q updates done, real and (Dyna-Q) planned
 
-    # ------------------------------------------------------------------ models
-    @property
-    def reward_model(self) -> np.ndarray:
-        """(n_states,) ``R(s)``: mean reward observed on arriving in ``s`` (0 where never seen);
-        what ``V^o`` is evaluated with."""
-        if self._R is None:
-            self._R = np.divide(self._r_sum, self._r_n, out=np.zeros(self.n_states),
-                                where=self._r_n > 0)
-        return self._R
-
-    def project_one(self, state_vars) -> int:
-        """This module's (non-goal) state of one full state-variable vector, a tuple or
-        (n_vars,) array of floats: ``project(state_vars, False)`` for one point, faster."""
-        return self.quantizer.index_at(state_vars, self.var_index)
-
-    def project(self, state_vars, goal_flag) -> int | np.ndarray:
-        """This module's state of full state-variable vectors: (n_vars,) -> int, (T, n_vars)
-        with (T,) flags -> (T,) int64; ``goal`` where the flag holds."""
-        x = np.asarray(state_vars, dtype=float)
-        if x.ndim == 1:
-            if bool(goal_flag):
-                return self.goal
-            return self.quantizer.index_one([float(x[i]) for i in self.var_index])
-        idx = self.quantizer.index(x[..., list(self.var_index)])
-        flag = np.asarray(goal_flag, dtype=bool)
-        return np.where(flag, self.goal, idx).astype(np.int64)
-
+    # ------------------------------------------------------------------ learning
     def _backup(self, s: int, a: int, s_next: int, reward: float) -> None:
         """One Q-learning update of ``Q[s, a]`` with the shaped reward
         ``reward + gamma Phi(s_next) - Phi(s)``; the goal is terminal (no bootstrap)."""
@@ -139,7 +92,9 @@ class QLearningModule:
         self.Q[s, a] = q + self.alpha * (target - q)
         self.backups += 1
 
-    def _count(self, s: int, a: int, s_next: int, reward: float) -> None:
+    def _add(self, s: int, a: int, s_next: int, count: int, reward_sum: float) -> int:
+        """Entry of the own transition ``(s, a) -> s_next``, added with ``count`` and
+        ``reward_sum`` when new; its index."""
         code = (s * self.n_actions + a) * self.n_states + s_next
         i = self._entry.get(code)
         if i is None:
@@ -147,44 +102,26 @@ class QLearningModule:
             self._src.append(s)
             self._act.append(a)
             self._dst.append(s_next)
-            self._cnt.append(0)
-            self._rew.append(0.0)
+            self._cnt.append(count)
+            self._rew.append(reward_sum)
             self._new_entry(i)
-        self._cnt[i] += 1
-        self._rew[i] += reward
-        self._pair_n[s * self.n_actions + a] += 1
-        self._total += 1
-        self._self_loops += s_next == s
+        return i
 
     def _new_entry(self, i: int) -> None:
         """Hook: entry ``i`` was just added (Dyna-Q indexes it for sampling)."""
 
-    def record(self, s: int, a: int, s_next: int, reward: float | None = None) -> None:
-        """One own transition ``(s, a) -> s_next``: the online Q update (shaped by ``V^o``)
-        and the reward paid on arrival into the reward model. ``reward`` defaults to 1 on
-        arrival at the goal, else 0. A step that began in the goal state is ignored."""
-        s, a, s_next = int(s), int(a), int(s_next)
-        if s == self.goal:
-            return
-        if not (0 <= s < self.n_states and 0 <= s_next < self.n_states
-                and 0 <= a < self.n_actions):
-            raise ValueError(f"transition ({s}, {a}) -> {s_next} out of range")
-        if reward is None:
-            reward = 1.0 if s_next == self.goal else 0.0
-        reward = float(reward)
-        self._count(s, a, s_next, reward)
+    def _learn(self, s: int, a: int, s_next: int, reward: float) -> None:
+        """The online Q update (shaped by ``V^o``) and the reward paid on arrival into the
+        reward model."""
+        i = self._add(s, a, s_next, 0, 0.0)
+        self._cnt[i] += 1
+        self._rew[i] += reward
         self.observe_reward(s_next, reward)
         self._backup(s, a, s_next, reward)
         self._after_record()
 
     def _after_record(self) -> None:
         """Hook: after each real transition (Dyna-Q plans here)."""
-
-    def observe_reward(self, s_next: int, reward: float) -> None:
-        """Update only the reward model with a reward paid on arrival in ``s_next``."""
-        self._r_sum[int(s_next)] += float(reward)
-        self._r_n[int(s_next)] += 1.0
-        self._R = None
 
     def plan(self) -> int:
         """Nothing to plan: Q-learning learns in ``record``. Returns 0 (sweeps)."""
@@ -199,23 +136,6 @@ class QLearningModule:
             return np.zeros(self.n_actions)
         return self.Q[s] + self.observed_value[s]
 
-    def tried(self, s: int) -> np.ndarray:
-        """(A,) bool: which actions the learner has taken from ``s`` (none at the goal)."""
-        s = int(s)
-        return self._pair_n[s * self.n_actions : (s + 1) * self.n_actions] > 0
-
-    def greedy(self, s: int, rng: np.random.Generator) -> int:
-        """An action of maximal ``Q(s, .)``; ties (within 1e-12) broken uniformly by ``rng``."""
-        q = self.q_values(s)
-        best = np.flatnonzero(q >= q.max() - TIE_TOL)
-        return int(best[rng.integers(len(best))])
-
-    def epsilon_greedy(self, s: int, epsilon: float, rng: np.random.Generator) -> int:
-        """With probability ``epsilon`` a uniformly random action, else ``greedy``."""
-        if rng.random() < epsilon:
-            return int(rng.integers(self.n_actions))
-        return self.greedy(s, rng)
-
     # ------------------------------------------------------------------ observation
     @property
     def V(self) -> np.ndarray:
@@ -226,26 +146,11 @@ class QLearningModule:
 
     def combined_value(self, states) -> np.ndarray:
         """The value recognition reads: ``max(V(s), V^o(s))`` with ``V = max_a Q`` (as
-        ``q_values`` reports it); ``R(goal)`` at the goal state. (T,) ints -> (T,) floats."""
+        ``q_values`` reports it); ``R(goal)`` at the goal state. (T,) ints -> (T,) floats.
+        ``set_observed`` keeps the table: later updates are shaped by the new potential."""
         s = np.asarray(states, dtype=np.int64)
         v = np.maximum(self.V[s], self.observed_value[s])
         return np.where(s == self.goal, self.reward_model[self.goal], v)
-
-    def set_observed(self, trajectories: list[np.ndarray], collapse_repeats: bool = False) -> None:
-        """Rebuild the observed chain counts and ``V^o`` (the shaping potential) from
-        attributed trajectories, as ``BehaviorModule.set_observed`` does: each (T,) int chain
-        is cut after its first goal, consecutive states count as transitions, the goal is
-        terminal; ``collapse_repeats`` drops steps that stay in their state. The table is kept:
-        later updates are shaped by the new potential."""
-        src, dst, counts = chain_counts(trajectories, self.n_states, self.goal,
-                                        collapse_repeats)
-        self._obs = (src, dst, counts)
-        if len(src) == 0:
-            self.observed_value = np.zeros(self.n_states)
-            return
-        Vo = evaluate_chain_sparse(src, dst, counts, self.reward_model, self.gamma, tol=self.tol)
-        Vo[self.goal] = 0.0
-        self.observed_value = Vo
 
     # ------------------------------------------------------------------ reporting, files
     def stats(self) -> dict:
@@ -266,16 +171,9 @@ class QLearningModule:
     def state_dict(self) -> dict[str, np.ndarray]:
         """Everything as arrays (for ``numpy.savez``), with ``kind``; ``from_state_dict``
         restores it exactly."""
-        o_src, o_dst, o_cnt = self._obs
         return {
-            "kind": np.array(self.kind),
-            "name": np.array(self.name),
-            "var_index": np.array(self.var_index, dtype=np.int64),
-            "quantizer_lows": self.quantizer.lows.copy(),
-            "quantizer_highs": self.quantizer.highs.copy(),
-            "quantizer_bins": self.quantizer.bins.copy(),
-            "n_actions": np.array(self.n_actions),
-            "gamma": np.array(self.gamma),
+            "kind": np.array(LEARNER_KINDS.name_of(self)),
+            **self._layout_arrays(),
             "tol": np.array(self.tol),
             **self._hyper(),
             "Q": self.Q.copy(),
@@ -285,10 +183,8 @@ class QLearningModule:
             "dst": np.array(self._dst, dtype=np.int64),
             "count": np.array(self._cnt, dtype=np.int64),
             "entry_reward": np.array(self._rew, dtype=float),
-            "reward_sum": self._r_sum.copy(), "reward_n": self._r_n.copy(),
-            "observed_value": self.observed_value.copy(),
-            "observed_src": o_src.copy(), "observed_dst": o_dst.copy(),
-            "observed_count": o_cnt.copy(),
+            **self._reward_arrays(),
+            **self._observed_arrays(),
         }
 
     @classmethod
@@ -299,34 +195,26 @@ class QLearningModule:
     @classmethod
     def from_state_dict(cls, d):
         """Rebuild a module from ``state_dict()`` output (a dict or an opened ``.npz``)."""
-        if str(d["kind"]) != cls.kind:
-            raise ValueError(f"a {str(d['kind'])!r} state dict, not {cls.kind!r}")
-        q = Quantizer(d["quantizer_lows"], d["quantizer_highs"], d["quantizer_bins"])
-        m = cls._construct(d, str(d["name"]), tuple(int(i) for i in d["var_index"]), q,
-                           int(d["n_actions"]))
+        kind = LEARNER_KINDS.name_of(cls)
+        if str(d["kind"]) != kind:
+            raise ValueError(f"a {str(d['kind'])!r} state dict, not {kind!r}")
+        m = cls._construct(d, *cls._layout_of(d))
         m.Q = np.array(d["Q"], dtype=float)
         m.backups = int(d["backups"])
         rewards = [float(r) for r in np.asarray(d["entry_reward"], dtype=float)]
         for s, a, sn, c, r in zip(*(np.asarray(d[k]).tolist()
                                     for k in ("src", "action", "dst", "count")), rewards):
-            i = m._entry[(s * m.n_actions + a) * m.n_states + sn] = len(m._src)
-            m._src.append(s)
-            m._act.append(a)
-            m._dst.append(sn)
-            m._cnt.append(c)
-            m._rew.append(r)
-            m._new_entry(i)
+            m._add(s, a, sn, c, r)
             m._pair_n[s * m.n_actions + a] += c
             m._total += c
             m._self_loops += c if s == sn else 0
-        m._r_sum = np.array(d["reward_sum"], dtype=float)
-        m._r_n = np.array(d["reward_n"], dtype=float)
-        m.observed_value = np.array(d["observed_value"], dtype=float)
-        m._obs = tuple(np.asarray(d[k], dtype=np.int64)
-                       for k in ("observed_src", "observed_dst", "observed_count"))
+        m._restore_experience(d)
         return m
 
 
+@LEARNER_KINDS.register("dyna_q", help="Dyna-Q: Q-learning plus planning_steps backups from "
+                        "a learned sample model per real step; observation as "
+                        "potential-based shaping, as for q_learning")
 class DynaQModule(QLearningModule):
     """Dyna-Q: Q-learning plus ``planning_steps`` backups from a learned sample model after
     every real transition (Sutton & Barto, section 8.2).
@@ -342,24 +230,12 @@ class DynaQModule(QLearningModule):
     Args:
         planning_steps: model backups after each real transition (default 10).
         rng: seed or ``numpy.random.Generator`` for the model sampling (default seed 0).
-        (the others as ``QLearningModule``)
+        options: ``gamma``, ``alpha``, ``tol`` as for ``QLearningModule``.
     """
 
-    kind = "dyna_q"
-
-    def __init__(
-        self,
-        name: str,
-        var_index: tuple[int, ...],
-        quantizer: Quantizer,
-        n_actions: int,
-        *,
-        gamma: float = 0.9,
-        alpha: float = 0.1,
-        tol: float = 1e-8,
-        planning_steps: int = 10,
-        rng: int | np.random.Generator | None = 0,
-    ):
+    def __init__(self, name: str, var_index: tuple[int, ...], quantizer: Quantizer,
+                 n_actions: int, *, planning_steps: int = 10,
+                 rng: int | np.random.Generator | None = 0, **options):
         if isinstance(planning_steps, bool) or int(planning_steps) != planning_steps \
                 or planning_steps < 0:
             raise ValueError(f"planning_steps must be a non-negative integer, got "
@@ -369,8 +245,7 @@ class DynaQModule(QLearningModule):
         self._states: list[int] = []  # visited states, in order of first visit
         self._actions: dict[int, list[int]] = {}  # state -> actions taken, first-use order
         self._succ: dict[int, list[int]] = {}  # pair -> its entries
-        super().__init__(name, var_index, quantizer, n_actions, gamma=gamma, alpha=alpha,
-                         tol=tol)
+        super().__init__(name, var_index, quantizer, n_actions, **options)
 
     def _new_entry(self, i: int) -> None:
         s, a = self._src[i], self._act[i]
@@ -421,12 +296,3 @@ class DynaQModule(QLearningModule):
                    alpha=float(d["alpha"]), tol=float(d["tol"]),
                    planning_steps=int(d["planning_steps"]),
                    rng=np.random.Generator(bitgen))
-
-
-def module_class(kind: str) -> type:
-    """The module class of learner ``kind`` (``"q_learning"`` or ``"dyna_q"``)."""
-    if kind == "q_learning":
-        return QLearningModule
-    if kind == "dyna_q":
-        return DynaQModule
-    raise ValueError(f"kind must be one of {KINDS}, got {kind!r}")

@@ -9,7 +9,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from repro.registry import Registry
 from repro.schema import RELIABILITY_DECIMALS, TIE_TOL
+
+RECOGNIZERS = Registry("recognition.method")  # the protocol's recognition.method
 
 
 def reliability(values, beta: float = 0.1, g0: float = 0.5) -> np.ndarray:
@@ -64,6 +67,8 @@ def time_above(g, threshold: float, dt: float) -> float:
     return float(np.count_nonzero(g[1:] > threshold)) * float(dt)
 
 
+@RECOGNIZERS.register("value_rise", help="the paper's reliability g: up by beta while the "
+                      "value read rises, down while it falls (section II-C)")
 class ValueRise:
     """The paper's recognizer behind one interface with ``InversePlanning``: each module's
     reliability ``g`` of its own ``V'`` along the demonstration (``reliability``).

@@ -1,11 +1,14 @@
 """Recognition of an observed behavior: the value a module reads along a demonstration, and the
 recognizer that turns values (or the modules themselves) into per-step reliabilities.
 
-Two families, each a registry: ``VALUE_READINGS`` (``recognition.value``: which ``V'`` a
+Two families, each a registry (``repro.registry``), every member registered where it is
+defined: ``VALUE_READINGS`` (``recognition.value``, ``repro.learning.values``: which ``V'`` a
 module reads at the demonstrator's estimated state) and ``RECOGNIZERS``
-(``recognition.method``). ``Recognition`` bundles one of each with the threshold, and is the
-one place where "project the demonstration, read the values, compute the reliabilities"
-happens: in evaluation, in attribution, in ``repro recognize`` and in the live window.
+(``recognition.method``, ``repro.learning.recognition`` and its siblings; a module defining a
+recognizer is imported here, so that the registry is complete once this module is).
+``Recognition`` bundles one of each with the threshold, and is the one place where "project
+the demonstration, read the values, compute the reliabilities" happens: in evaluation, in
+attribution, in ``repro recognize`` and in the live window.
 """
 
 from __future__ import annotations
@@ -15,28 +18,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from repro.learning import values
-from repro.learning.inverse_planning import InversePlanning
-from repro.learning.recognition import ValueRise, period_rate, time_above
-from repro.learning.registry import Registry
+from repro.learning import inverse_planning  # noqa: F401 - registers inverse_planning
+from repro.learning.recognition import RECOGNIZERS, ValueRise, period_rate, time_above
+from repro.learning.values import VALUE_READINGS, binned
 
-VALUE_READINGS = Registry("recognition.value")
-RECOGNIZERS = Registry("recognition.method")
-
-
-VALUE_READINGS.register("binned", "V' of the bin the demonstrator's state falls in "
-                        "(constant while it stays in a bin)")(values.binned)
-VALUE_READINGS.register("interpolated", "V' interpolated multilinearly between bin centres "
-                        "at the demonstrator's continuous state (moves at every step)")(
-    values.interpolated)
-binned = values.binned
-
-
-RECOGNIZERS.register("value_rise", "the paper's reliability g: up by beta while the value "
-                     "read rises, down while it falls (section II-C)")(ValueRise)
-RECOGNIZERS.register("inverse_planning", "Bayesian inverse planning (Baker, Saxe & Tenenbaum "
-                     "2009): the posterior over goals of a Boltzmann-rational demonstrator")(
-    InversePlanning)
+__all__ = ["RECOGNIZERS", "VALUE_READINGS", "Recognition", "Trace", "ValueRise", "binned"]
 
 
 @dataclass(frozen=True)

@@ -33,9 +33,10 @@ def build_learner(protocol: Protocol, setup: EvaluationSetup,
     options = {**spec.module_options(), **rule.module_options()}
     n_actions = len(setup.world.actions)
     rng = rng if rng is not None else np.random.default_rng(0)
-    modules = [LEARNER_KINDS.make(spec.kind, lay.name, lay.var_index, lay.quantizer, n_actions,
-                                  rng=np.random.default_rng(int(rng.integers(2**63))),
-                                  **options) for lay in setup.layouts]
+    kind = LEARNER_KINDS.get(spec.kind)
+    modules = [kind.from_options(lay.name, lay.var_index, lay.quantizer, n_actions,
+                                 rng=np.random.default_rng(int(rng.integers(2**63))),
+                                 **options) for lay in setup.layouts]
     return Learner(modules, rule, build_recognition(protocol.recognition),
                    cutoff=protocol.observation.attribution_cutoff, plan_every=spec.plan_every,
                    collapse_repeats=protocol.observation.collapse_repeats)
