@@ -27,8 +27,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from repro.worlds import register_world
-from repro.worlds.base import Behavior, Frame, Placement, Variable
+from repro.worlds import WORLDS
+from repro.worlds.base import Behavior, Command, Frame, Placement, Shape, Variable
+from repro.worlds.params import check_actor, check_fields
 
 MOVES = ((0, 1), (0, -1), (-1, 0), (1, 0))  # up, down, left, right
 UP, DOWN, LEFT, RIGHT = range(4)
@@ -63,6 +64,15 @@ class GridWorld:
         control_period: float = 0.2
         observe_noise: float = 0.0
 
+        def __post_init__(self):
+            check_fields(self, integers={"width": (3, 1000), "height": (2, 1000),
+                                         "start_columns": (1, 1000),
+                                         "episode_steps": (1, 100000)},
+                         ranges={"control_period": (0.0, 5.0), "observe_noise": (0.0, 10.0)},
+                         may_be_low=("observe_noise",))
+
+    grasps = False
+
     def __init__(self, params: GridWorld.Params | None = None):
         self.params = params or GridWorld.Params()
         p = self.params
@@ -89,16 +99,19 @@ class GridWorld:
 
     # -- placements and episodes -------------------------------------------------------------
     def evaluation_placements(self, actor: str = "learner") -> list[Placement]:
+        check_actor(actor)
         return [GridPlacement(points=((x + 0.5, y + 0.5),), source="evaluation")
                 for x in range(1, self.params.start_columns + 1)
                 for y in range(self.height - 1)]
 
     def random_placement(self, rng: np.random.Generator, actor: str = "learner") -> Placement:
+        check_actor(actor)
         x = int(rng.integers(1, self.params.start_columns + 1))
         y = int(rng.integers(0, self.height - 1))
         return GridPlacement(points=((x + 0.5, y + 0.5),), source="random")
 
     def new_episode(self, placement: Placement, actor: str = "learner") -> GridEpisode:
+        check_actor(actor)
         return GridEpisode(self, placement, actor)
 
     def observe(self, frame: Frame, rng: np.random.Generator) -> Frame:
@@ -109,6 +122,37 @@ class GridWorld:
 
     def expert_action(self, behavior: int, frame: Frame, phase: int) -> tuple[int, int]:
         return (LEFT, RIGHT, UP)[behavior], phase
+
+    # -- extent, drive, picture ----------------------------------------------------------------
+    @property
+    def top_speed(self) -> float:
+        """One cell per control period."""
+        return 1.0 / self.control_period
+
+    def extent(self):
+        return (0.0, float(self.width)), (0.0, float(self.height))
+
+    def view(self):
+        return (-0.5, self.width + 0.5), (-0.5, self.height + 0.5)
+
+    def sketch(self, frame: Frame, actor: str = "other") -> list[Shape]:
+        check_actor(actor)
+        x, y = (float(v) for v in frame["agent"])
+        return [Shape("rect", (0.0, 0.0), (float(self.width), float(self.height)),
+                      fill=(240, 240, 240), edge=(0, 0, 0)),
+                Shape("disc", (x, y), (0.3, 0.3), fill=(31, 119, 180), label=actor[0].upper())]
+
+    def draw(self, ax, frame: Frame, actor: str = "other") -> None:
+        from matplotlib.patches import Circle, Rectangle
+
+        for s in self.sketch(frame, actor):
+            if s.kind == "rect":
+                ax.add_patch(Rectangle(s.xy, *s.size, facecolor="#f0f0f0", edgecolor="black"))
+            else:
+                ax.add_patch(Circle(s.xy, s.size[0], facecolor="#1f77b4"))
+        (x0, x1), (y0, y1) = self.view()
+        ax.set_xlim(x0, x1)
+        ax.set_ylim(y0, y1)
 
 
 class GridEpisode:
@@ -126,7 +170,11 @@ class GridEpisode:
     def frame(self) -> Frame:
         return {"agent": np.array([self.pos[0] + 0.5, self.pos[1] + 0.5])}
 
-    def step(self, action: int | None, stop_on: int | None = None) -> np.ndarray:
+    def step(self, action: int | Command | None, stop_on: int | None = None) -> np.ndarray:
+        if isinstance(action, Command):  # a drive: one cell along its larger component
+            vx, vy = action.vx, action.vy
+            action = None if vx == vy == 0 else (
+                (RIGHT if vx > 0 else LEFT) if abs(vx) >= abs(vy) else (UP if vy > 0 else DOWN))
         if action is not None:
             dx, dy = MOVES[action]
             self.pos = (min(max(self.pos[0] + dx, 0), self.world.width - 1),
@@ -137,4 +185,4 @@ class GridEpisode:
         return latched
 
 
-register_world("grid", f"{__name__}:GridWorld")
+WORLDS.register("grid", f"{__name__}:GridWorld", help="the test's discrete grid world")

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import gymnasium
 
-from repro.envs.world_env import HOLDS, OBSERVATIONS, POSITION_BOUNDS, WorldEnv
+from repro.envs.world_env import HOLDS, OBSERVATIONS, WorldEnv
 
 ENV_IDS = {"repro/Soccer-v0": ("soccer", "shoot"),
            "repro/Tabletop-v0": ("tabletop", "red_to_magenta")}
@@ -26,4 +26,4 @@ for _env_id, (_world, _behavior) in ENV_IDS.items():
         gymnasium.register(id=_env_id, entry_point="repro.envs.world_env:WorldEnv",
                            kwargs={"world": _world, "behavior": _behavior})
 
-__all__ = ["ENV_IDS", "HOLDS", "OBSERVATIONS", "POSITION_BOUNDS", "WorldEnv"]
+__all__ = ["ENV_IDS", "HOLDS", "OBSERVATIONS", "WorldEnv"]

@@ -22,35 +22,20 @@ OBSERVATIONS = ("state", "behavior", "positions")
 HOLDS = ("period", "until_change")
 
 
-def _soccer_bounds(p) -> tuple[tuple[float, float], tuple[float, float]]:
-    # centres stay inside the walls' outer faces (the walls are solid blocks, no tunnelling)
-    t = p.wall_thickness
-    return (-t, p.field_length + p.goal_depth + t), (-t, p.field_width + t)
-
-
-def _tabletop_bounds(p) -> tuple[tuple[float, float], tuple[float, float]]:
-    t = p.wall_thickness
-    return (-2 * t, p.table_width + 2 * t), (-2 * t, p.table_depth + 2 * t)
-
-
-# The region every point of a world's frame stays in, (x range, y range) in metres, from its
-# parameters: what the "positions" observation's Box needs and the World interface lacks.
-POSITION_BOUNDS = {"soccer": _soccer_bounds, "tabletop": _tabletop_bounds}
-
-
 class WorldEnv(gym.Env):
     """Practise one behavior of a ``repro`` world (``gymnasium.Env``).
 
     Args:
-        world: a registered world name (``"soccer"``, ``"tabletop"``).
+        world: a name in ``repro.worlds.WORLDS`` (``"soccer"``, ``"tabletop"``, ...).
         behavior: the behavior practised, by name (its goal gives the reward and ends the
             episode).
         observation: ``"state"`` (default): all the world's state variables, shape
             (n_variables,), in the world's order and ranges; ``"behavior"``: only the
             behavior's own variables, in the behavior's order; ``"positions"``: the raw frame,
             the (x, y) of every ``world.frame_keys`` point flattened, shape (2 * n_points,),
-            metres. Values are float64 and clipped to the Box (the world's ranges already
-            hold them; the clip only guarantees the Box contract).
+            metres, within the world's ``extent()``. Values are float64 and clipped to the
+            Box (the world's ranges already hold them; the clip only guarantees the Box
+            contract).
         hold: ``"period"`` (default): one ``step`` is one control period of the world
             (``world.control_period`` seconds, 0.2 s in both worlds); ``"until_change"``: one
             ``step`` holds the action, period by period, until the behavior's binned state
@@ -119,10 +104,7 @@ class WorldEnv(gym.Env):
         # the behavior's bins, for the hold rule: (low, span, bins) per variable
         self._bins = [(float(v.low), float(v.high - v.low), int(v.bins)) for v in own]
         if observation == "positions":
-            if self.world.name not in POSITION_BOUNDS:
-                raise ValueError(f"observation='positions' needs position bounds of world "
-                                 f"{self.world.name!r} (repro.envs.world_env.POSITION_BOUNDS)")
-            (x0, x1), (y0, y1) = POSITION_BOUNDS[self.world.name](self.world.params)
+            (x0, x1), (y0, y1) = self.world.extent()
             n = len(self.world.frame_keys)
             low, high = np.tile([x0, y0], n), np.tile([x1, y1], n)
         else:

@@ -1,8 +1,8 @@
 """Drawing the window of ``repro play`` with pygame primitives (matplotlib, which draws the
 GIFs, takes a large part of a control period per picture; these take about a millisecond).
 
-The pictures follow ``SoccerWorld.draw`` / ``TabletopWorld.draw`` and
-``repro.worlds.render.PanelFigure``: the same colours, the field from above, world y up."""
+The field is the world's own ``sketch`` (its picture as primitives, ``repro.worlds.base.Shape``)
+over the region ``world.view()``; the panel follows ``repro.worlds.render.PanelFigure``."""
 
 from __future__ import annotations
 
@@ -18,13 +18,7 @@ class View:
     """World metres to window pixels for ``world``'s field (and back, for the mouse)."""
 
     def __init__(self, world):
-        p = world.params
-        if world.name == "soccer":
-            self.x0, self.x1 = -0.3, p.field_length + p.goal_depth + 0.3
-            self.y0, self.y1 = -0.3, p.field_width + 0.3
-        else:
-            self.x0, self.x1 = -0.03, p.table_width + 0.03
-            self.y0, self.y1 = -0.03, p.table_depth + 0.03
+        (self.x0, self.x1), (self.y0, self.y1) = world.view()
         self.scale = FIELD_PX / (self.x1 - self.x0)  # pixels per metre
         self.height = int(round((self.y1 - self.y0) * self.scale)) + 40  # + a title line
 
@@ -45,55 +39,30 @@ class View:
 
 def draw_field(pygame, surface, view: View, world, frame, font) -> None:
     """The field of ``frame`` (acted by the other robot / player) on ``surface``."""
-    if world.name == "soccer":
-        _soccer(pygame, surface, view, world.params, frame, font)
-    else:
-        _tabletop(pygame, surface, view, world, frame, font)
+    for shape in world.sketch(frame, actor="other"):
+        if shape.kind == "rect":
+            r = view.rect(pygame, *shape.xy, *shape.size)
+            if shape.fill is not None:
+                pygame.draw.rect(surface, shape.fill, r)
+            if shape.edge is not None:
+                pygame.draw.rect(surface, shape.edge, r, shape.width)
+        elif shape.kind == "disc":
+            _disc(pygame, surface, view, shape, font)
+        else:
+            pygame.draw.line(surface, shape.edge, view.px(*shape.xy), view.px(*shape.size),
+                             shape.width)
 
 
-def _disc(pygame, surface, view, centre, radius, colour, font=None, letter=None):
-    c = view.px(*centre)
-    r = max(2, round(radius * view.scale))
-    pygame.draw.circle(surface, colour, c, r)
-    pygame.draw.circle(surface, (0, 0, 0), c, r, 1)
-    if letter:
-        img = font.render(letter, True, (255, 255, 255))
+def _disc(pygame, surface, view, shape, font):
+    c = view.px(*shape.xy)
+    r = max(2, round(shape.size[0] * view.scale))
+    if shape.fill is not None:
+        pygame.draw.circle(surface, shape.fill, c, r)
+    if shape.edge is not None:
+        pygame.draw.circle(surface, shape.edge, c, r, shape.width)
+    if shape.label:
+        img = font.render(shape.label, True, (255, 255, 255))
         surface.blit(img, img.get_rect(center=c))
-
-
-def _soccer(pygame, s, v, p, frame, font):
-    L, W, t = p.field_length, p.field_width, 0.1
-    pygame.draw.rect(s, (90, 158, 75), v.rect(pygame, 0, 0, L, W))
-    pygame.draw.rect(s, (232, 232, 232),
-                     v.rect(pygame, L, p.goal_low, p.goal_depth, p.goal_high - p.goal_low))
-    for x, y, w, h in (
-        (-t, -t, L + 2 * t, t), (-t, W, L + 2 * t, t), (-t, 0, t, W),
-        (L, 0, t, p.goal_low), (L, p.goal_high, t, W - p.goal_high),
-        (L, p.goal_low - t, p.goal_depth + t, t), (L, p.goal_high, p.goal_depth + t, t),
-        (L + p.goal_depth, p.goal_low, t, p.goal_high - p.goal_low),
-    ):
-        pygame.draw.rect(s, (64, 64, 64), v.rect(pygame, x, y, w, h))
-    pygame.draw.line(s, (255, 255, 255), v.px(L / 2, 0), v.px(L / 2, W))
-    _disc(pygame, s, v, frame["teammate"], p.robot_radius, (31, 119, 180), font, "L")
-    _disc(pygame, s, v, frame["demonstrator"], p.robot_radius, (214, 42, 214), font, "O")
-    _disc(pygame, s, v, frame["ball"], p.ball_radius, (255, 140, 0))
-
-
-def _tabletop(pygame, s, v, world, frame, font):
-    p = world.params
-    pygame.draw.rect(s, (232, 220, 196), v.rect(pygame, 0, 0, p.table_width, p.table_depth))
-    pygame.draw.rect(s, (107, 90, 62), v.rect(pygame, 0, 0, p.table_width, p.table_depth), 2)
-    ha, h = p.area_size / 2, p.box_size / 2
-    for (cx, cy), colour in zip((p.magenta_area, p.cyan_area),
-                                ((255, 166, 255), (166, 255, 255))):
-        pygame.draw.rect(s, colour, v.rect(pygame, cx - ha, cy - ha, p.area_size, p.area_size))
-    for key, colour in (("red_box", (255, 0, 0)), ("blue_box", (0, 0, 255))):
-        bx, by = (float(c) for c in frame[key])
-        r = v.rect(pygame, bx - h, by - h, p.box_size, p.box_size)
-        pygame.draw.rect(s, colour, r)
-        pygame.draw.rect(s, (0, 0, 0), r, 1)
-    _disc(pygame, s, v, p.learner_rest, p.palm_radius, (242, 201, 160), font, "L")
-    _disc(pygame, s, v, frame["palm"], p.palm_radius, (160, 160, 160), font, "O")
 
 
 def draw_panel(pygame, surface, left: int, height: int, trace, times, t_max: float,

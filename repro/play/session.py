@@ -14,17 +14,6 @@ from repro.worlds import demofile
 from repro.worlds.base import Command, Frame, World
 from repro.worlds.expert import Demonstration
 
-# the Params field holding each world's top speed of the acting robot / palm, m/s
-_TOP_SPEED = {"soccer": "robot_speed", "tabletop": "palm_speed"}
-
-
-def top_speed(world: World) -> float:
-    """The acting agent's top speed in ``world``, m/s."""
-    try:
-        return float(getattr(world.params, _TOP_SPEED[world.name]))
-    except (KeyError, AttributeError):
-        raise ReproError(f"repro play knows no drive for world {world.name!r}") from None
-
 
 class PlaySession:
     """Demonstrations by a person acting as the other robot (actor ``"other"``, the learner

@@ -19,7 +19,7 @@ from collections.abc import Callable
 
 from repro.errors import ReproError
 from repro.play import draw
-from repro.play.session import PlaySession, top_speed
+from repro.play.session import PlaySession
 from repro.worlds.base import Command
 
 CAPTION = ("repro play {world}: arrows/WASD drive{extra}, Enter: keep and next, "
@@ -103,10 +103,10 @@ def run_window(session: PlaySession, recognizer=None, realtime: bool = True,
     screen = open_display(pygame, (width, height))
     pygame.font.init()
     fonts = (pygame.font.Font(None, 18), pygame.font.Font(None, 24))
-    tabletop = world.name == "tabletop"
+    grasps = bool(world.grasps)
     pygame.display.set_caption(CAPTION.format(
-        world=world.name, extra=" (or hold the mouse), Space: grasp" if tabletop else ""))
-    controls = Controls(pygame, top_speed(world), tabletop, world.control_period)
+        world=world.name, extra=" (or hold the mouse), Space: grasp" if grasps else ""))
+    controls = Controls(pygame, world.top_speed, grasps, world.control_period)
     clock = pygame.time.Clock()
     acting = world.frame_keys[0]
     period = 0
@@ -128,18 +128,18 @@ def run_window(session: PlaySession, recognizer=None, realtime: bool = True,
                     elif ev.key == pygame.K_BACKSPACE:
                         session.discard()
                         trace = _restart(recognizer, session, controls)
-                    elif ev.key == pygame.K_SPACE and tabletop:
+                    elif ev.key == pygame.K_SPACE and grasps:
                         controls.grasp = not controls.grasp
                     elif ev.key in controls.directions:
                         controls.held.add(ev.key)
                 elif ev.type == pygame.KEYUP:
                     controls.held.discard(ev.key)
-                elif tabletop and ev.type == pygame.MOUSEBUTTONDOWN and ev.button == 3:
+                elif grasps and ev.type == pygame.MOUSEBUTTONDOWN and ev.button == 3:
                     controls.grasp = not controls.grasp
-                elif tabletop and ev.type in (pygame.MOUSEBUTTONDOWN, pygame.MOUSEMOTION):
+                elif grasps and ev.type in (pygame.MOUSEBUTTONDOWN, pygame.MOUSEMOTION):
                     held = ev.button == 1 if ev.type == pygame.MOUSEBUTTONDOWN else ev.buttons[0]
                     controls.pointer = view.world(*ev.pos) if held else None
-                elif tabletop and ev.type == pygame.MOUSEBUTTONUP and ev.button == 1:
+                elif grasps and ev.type == pygame.MOUSEBUTTONUP and ev.button == 1:
                     controls.pointer = None
             if quit_now:
                 break

@@ -6,11 +6,11 @@ each world class carries a frozen dataclass ``Params`` whose fields are its para
 from __future__ import annotations
 
 import dataclasses
-import importlib
 from collections.abc import Mapping
 from typing import Any
 
 from repro.errors import ReproError
+from repro.registry import Registry
 from repro.worlds.base import (
     Behavior,
     Command,
@@ -23,35 +23,32 @@ from repro.worlds.base import (
     state_reader,
 )
 
-# The one list of worlds: name -> "module:Class". The protocol's choices, the CLI's choices and
-# the demonstration file's frame keys all derive from it (``register_world`` adds one, e.g. a
-# test world).
-_WORLDS: dict[str, str] = {
-    "soccer": "repro.worlds.soccer:SoccerWorld",
-    "tabletop": "repro.worlds.tabletop:TabletopWorld",
-}
+# The one list of worlds. The protocol's choices, the CLI's choices and help, and the
+# demonstration file's frame keys all derive from it. Entry points, so that naming the worlds
+# imports no physics; ``WORLDS.register(name, "module:Class", help=...)`` adds one (a test
+# world, say). Every member has the ``World`` contract of ``repro.worlds.base``.
+WORLDS = Registry("world", error=ReproError)
+WORLDS.register("soccer", "repro.worlds.soccer:SoccerWorld",
+                help="two robots and a ball on a walled 6 x 4 m field (the paper's section III)")
+WORLDS.register("tabletop", "repro.worlds.tabletop:TabletopWorld",
+                help="two players pull a red and a blue box onto coloured areas (section III-E)")
 
 
-def register_world(name: str, entry_point: str) -> None:
-    """Make world ``name`` available to protocols and commands; ``entry_point`` is
-    ``"package.module:ClassName"`` of a class with the ``World`` interface and a ``Params``
-    dataclass. Registering a name again replaces it."""
-    if ":" not in entry_point:
-        raise ValueError("entry_point must be 'module:Class'")
-    _WORLDS[str(name)] = entry_point
+def register_world(name: str, entry_point: str, help: str = "") -> None:
+    """``WORLDS.register(name, entry_point, help=help)``: world ``name`` for protocols and
+    commands; ``entry_point`` is ``"package.module:ClassName"`` of a class with the ``World``
+    contract. Registering a name again replaces it."""
+    WORLDS.register(name, entry_point, help=help)
 
 
 def world_names() -> tuple[str, ...]:
     """The registered world names, in registration order."""
-    return tuple(_WORLDS)
+    return WORLDS.names()
 
 
 def world_class(name: str) -> type:
     """The class of world ``name``; ``ReproError`` for an unknown name."""
-    if name not in _WORLDS:
-        raise ReproError(f"unknown world {name!r} (known: {', '.join(_WORLDS)})")
-    module, cls = _WORLDS[name].split(":")
-    return getattr(importlib.import_module(module), cls)
+    return WORLDS.get(name)
 
 
 def frame_keys(name: str) -> tuple[str, ...]:
@@ -76,6 +73,7 @@ __all__ = [
     "Frame",
     "Placement",
     "Variable",
+    "WORLDS",
     "World",
     "advancer",
     "frame_keys",

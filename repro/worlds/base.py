@@ -1,8 +1,11 @@
-"""The interface every world offers, so the experiment treats soccer and tabletop alike.
+"""The world contract: what every world gives, so that the experiment, the Gymnasium adapter
+and the play window treat every world alike and never ask which one they hold.
 
-A world knows physics, actions, state variables, goal predicates, an observer model and a scripted
-expert. It knows nothing of learning: the experiment layer reads state variables and goal flags
-and chooses action indices.
+A world knows physics, actions, state variables, goal predicates, an observer model, a scripted
+expert, its extent and its picture. It knows nothing of learning: the experiment layer reads
+state variables and goal flags and chooses action indices. ``World`` below lists the contract;
+tests/test_world_contract.py checks it over every member of ``repro.worlds.WORLDS``, and
+``repro.worlds.params`` validates the parameters of every world.
 
 Central notion, the *frame*: the positions (metres, world coordinates) of the named points that
 define the state from the acting agent's own view, as a ``dict[str, numpy.ndarray(2,)]`` keyed by
@@ -16,7 +19,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Protocol
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -85,6 +88,14 @@ class Episode(Protocol):
         where it does not."""
 
 
+def noisy_frame(frame: Frame, keys: tuple[str, ...], sigma: float,
+                rng: np.random.Generator) -> Frame:
+    """``frame`` with independent Gaussian noise of standard deviation ``sigma`` (metres) on
+    every coordinate of the points ``keys``, drawn in that order: the observer model of a
+    world that sees positions with noise."""
+    return {k: np.asarray(frame[k], dtype=float) + rng.normal(0.0, sigma, 2) for k in keys}
+
+
 def advancer(episode) -> Callable[[int | None, int], bool]:
     """``advance(action, goal) -> bool`` for ``episode``: one control period as
     ``episode.step(action, stop_on=goal)``, returning only whether ``goal``'s predicate held
@@ -106,10 +117,38 @@ def state_reader(world, episode) -> Callable[[], tuple[float, ...]]:
     return lambda: tuple(float(v) for v in world.state_vars(episode.frame()))
 
 
-class World(Protocol):
-    """What the experiment needs of a world. Implementations: ``repro.worlds.soccer.SoccerWorld``,
-    ``repro.worlds.tabletop.TabletopWorld``; constructed from a dict of parameter overrides."""
+Bounds = tuple[tuple[float, float], tuple[float, float]]  # ((x_low, x_high), (y_low, y_high)), m
 
+
+@dataclass(frozen=True)
+class Shape:
+    """One primitive of a world's picture, world metres, world y up.
+
+    ``kind``: ``"rect"`` (``xy`` its lower-left corner, ``size`` its (width, height)),
+    ``"disc"`` (``xy`` its centre, ``size`` (radius, radius)) or ``"line"`` (from ``xy`` to
+    ``size``). ``fill`` and ``edge``: (r, g, b) 0..255, or ``None`` for none; ``width``: the
+    edge's width, pixels; ``label``: a letter written at the centre."""
+
+    kind: str
+    xy: tuple[float, float]
+    size: tuple[float, float]
+    fill: tuple[int, int, int] | None = None
+    edge: tuple[int, int, int] | None = None
+    width: int = 1
+    label: str = ""
+
+
+class World(Protocol):
+    """The world contract. Members: ``repro.worlds.WORLDS`` (``SoccerWorld``,
+    ``TabletopWorld``, ...); built by ``make_world(name, overrides)`` as
+    ``cls(cls.Params(**overrides))``.
+
+    ``Params`` is a frozen dataclass of every parameter with its default; its
+    ``__post_init__`` validates them (``repro.worlds.params.check_fields``, then the world's
+    cross-checks) and raises ``ReproError`` keyed by the field's name."""
+
+    Params: type
+    params: Any  # the world's ``Params``
     name: str
     frame_keys: tuple[str, ...]
     variables: tuple[Variable, ...]
@@ -145,3 +184,21 @@ class World(Protocol):
         """The scripted expert's action for ``behavior`` at ``frame``: returns ``(action,
         new_phase)``; ``phase`` starts at 0 and lets sequences (reach, then pull) advance.
         Execution noise is applied by the caller (see ``repro.worlds.expert``)."""
+
+    # ---- extent, drive and picture: what the Gymnasium adapter and the play window need
+    top_speed: float  # m/s, the acting agent's top speed under a ``Command``
+    grasps: bool  # whether ``Command.grasp`` does anything in this world
+
+    def extent(self) -> Bounds:
+        """The region every point of every frame stays in, metres."""
+
+    def view(self) -> Bounds:
+        """The region a picture of the world shows, metres (contains ``extent``'s field)."""
+
+    def draw(self, ax, frame: Frame, actor: str = "other") -> None:
+        """Draw ``frame`` on matplotlib axes ``ax``, limits ``view()``; ``actor`` says whose
+        agent the frame's first point is."""
+
+    def sketch(self, frame: Frame, actor: str = "other") -> list[Shape]:
+        """The picture of ``frame`` as primitives, back to front (the play window draws them
+        with pygame); ``actor`` as for ``draw``."""

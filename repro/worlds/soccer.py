@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import dataclasses
 import itertools
 import math
 from dataclasses import dataclass
@@ -11,7 +10,8 @@ import numpy as np
 
 from repro.errors import ReproError
 from repro.worlds import fastpath, geometry
-from repro.worlds.base import Behavior, Command, Frame, Placement, Variable
+from repro.worlds.base import Behavior, Command, Frame, Placement, Shape, Variable, noisy_frame
+from repro.worlds.params import check_actor, check_fields
 from repro.worlds.soccer_control import (  # noqa: F401 - the actions are part of this API
     ACTIONS,
     BALL_TO_GOAL,
@@ -32,7 +32,6 @@ BEHAVIORS = (
     Behavior("pass", ("d_b", "d_r", "theta_br")),
 )
 APPROACH_BALL, APPROACH_GOAL, APPROACH_TEAMMATE, SHOOT, PASS = range(5)
-ACTORS = ("learner", "other")
 BALL_ACTIONS = ("push", "position")  # the two readings of the paper's ball actions
 
 
@@ -88,30 +87,9 @@ class SoccerParams:
     ball_actions: str = "position"
 
     def __post_init__(self):
-        for f in dataclasses.fields(self):
-            v = getattr(self, f.name)
-            if f.name in ("goal_point", "shoot_target", "cell_x", "cell_y"):
-                if not isinstance(v, (list, tuple)) or not v:
-                    raise ReproError(f"must be a list of numbers (got {v!r})", key=f.name)
-                v = tuple(_finite(f.name, x) for x in v)
-                if f.name in ("goal_point", "shoot_target") and len(v) != 2:
-                    raise ReproError(f"must be a point [x, y] (got {list(v)})", key=f.name)
-            elif f.name == "ball_actions":
-                if v not in BALL_ACTIONS:
-                    raise ReproError(f"must be one of {', '.join(BALL_ACTIONS)} (got {v!r})",
-                                     key=f.name)
-            elif f.name in _INTEGERS:
-                lo, hi = _INTEGERS[f.name]
-                if isinstance(v, bool) or not isinstance(v, int) or not lo <= v <= hi:
-                    raise ReproError(f"must be an integer {lo}..{hi} (got {v!r})", key=f.name)
-            else:
-                v = _finite(f.name, v)
-                lo, hi = _RANGES[f.name]
-                low_ok = v >= 0 if f.name in _MAY_BE_ZERO else v > 0
-                if not (low_ok and v <= hi):
-                    low = "0 <=" if f.name in _MAY_BE_ZERO else "0 <"
-                    raise ReproError(f"must be {low} value <= {hi:g} (got {v!r})", key=f.name)
-            object.__setattr__(self, f.name, v)
+        check_fields(self, points=("goal_point", "shoot_target"), lists=("cell_x", "cell_y"),
+                     choices={"ball_actions": BALL_ACTIONS}, integers=_INTEGERS,
+                     ranges=_RANGES, may_be_low=_MAY_BE_ZERO)
         _soccer_cross_checks(self)
 
 
@@ -132,12 +110,6 @@ _RANGES = {
 _RANGES = {k: (0.0, v) for k, v in _RANGES.items()}
 _INTEGERS = {"solver_iterations": (1, 1000), "episode_steps": (1, 100000), "bins": (1, 1000)}
 MAX_SUBSTEPS = 200  # physics steps per control period; more only burns time
-
-
-def _finite(name: str, v) -> float:
-    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-        raise ReproError(f"must be a finite number (got {v!r})", key=name)
-    return float(v)
 
 
 def _soccer_cross_checks(p: SoccerParams) -> None:
@@ -391,12 +363,12 @@ class SoccerWorld(SoccerControllers):
     def evaluation_placements(self, actor: str = "learner") -> list[Placement]:
         """Every ordered (actor, ball, teammate) choice of three distinct cells, cells in
         x-major order; the field is symmetric, so both actors get the same list."""
-        _check_actor(actor)
+        check_actor(actor)
         return [Placement(points=c) for c in itertools.permutations(self._cells, 3)]
 
     def random_placement(self, rng: np.random.Generator, actor: str = "learner") -> Placement:
         """Three distinct cells drawn with ``rng``, each centre jittered by up to ``jitter``."""
-        _check_actor(actor)
+        check_actor(actor)
         idx = rng.choice(len(self._cells), size=3, replace=False)
         off = rng.uniform(-self.params.jitter, self.params.jitter, size=(3, 2))
         points = tuple(
@@ -407,7 +379,7 @@ class SoccerWorld(SoccerControllers):
 
     def new_episode(self, placement: Placement, actor: str = "learner") -> SoccerEpisode:
         """A fresh rollout from ``placement`` in a new ``pymunk.Space``."""
-        _check_actor(actor)
+        check_actor(actor)
         return SoccerEpisode(self, placement, actor)
 
     # ---- observer and expert ---------------------------------------------------------------
@@ -415,9 +387,7 @@ class SoccerWorld(SoccerControllers):
     def observe(self, frame: Frame, rng: np.random.Generator) -> Frame:
         """``frame`` with independent Gaussian noise (``observation_sigma``) on every point,
         drawn in ``frame_keys`` order."""
-        s = self.params.observation_sigma
-        return {k: np.asarray(frame[k], dtype=float) + rng.normal(0.0, s, 2)
-                for k in self.frame_keys}
+        return noisy_frame(frame, self.frame_keys, self.params.observation_sigma, rng)
 
     def expert_action(self, behavior: int, frame: Frame, phase: int) -> tuple[int, int]:
         """The scripted expert: approach_goal = ``to_goal``, approach_teammate =
@@ -455,6 +425,35 @@ class SoccerWorld(SoccerControllers):
 
     # ---- picture ---------------------------------------------------------------------------
 
+    @property
+    def top_speed(self) -> float:
+        """The acting robot's top speed, m/s (``robot_speed``)."""
+        return float(self.params.robot_speed)
+
+    grasps = False  # a robot has no gripper: ``Command.grasp`` is ignored
+
+    def extent(self) -> tuple[tuple[float, float], tuple[float, float]]:
+        """Centres stay inside the walls' outer faces (solid blocks, no tunnelling): x in
+        [-wall_thickness, field_length + goal_depth + wall_thickness], y in [-wall_thickness,
+        field_width + wall_thickness], metres."""
+        p = self.params
+        t = p.wall_thickness
+        return (-t, p.field_length + p.goal_depth + t), (-t, p.field_width + t)
+
+    def view(self) -> tuple[tuple[float, float], tuple[float, float]]:
+        """Field and goal box with a 0.3 m margin, metres."""
+        p = self.params
+        return (-0.3, p.field_length + p.goal_depth + 0.3), (-0.3, p.field_width + 0.3)
+
+    def _walls(self) -> tuple[tuple[float, float, float, float], ...]:
+        """The walls as pictures draw them, 0.1 m thick: (x, y, width, height) rectangles."""
+        p = self.params
+        L, W, t = p.field_length, p.field_width, 0.1
+        return ((-t, -t, L + 2 * t, t), (-t, W, L + 2 * t, t), (-t, 0, t, W),
+                (L, 0, t, p.goal_low), (L, p.goal_high, t, W - p.goal_high),
+                (L, p.goal_low - t, p.goal_depth + t, t), (L, p.goal_high, p.goal_depth + t, t),
+                (L + p.goal_depth, p.goal_low, t, p.goal_high - p.goal_low))
+
     def draw(self, ax, frame: Frame, actor: str = "other") -> None:
         """Draw field, walls, goal, ball and robots of ``frame`` on matplotlib axes ``ax``;
         ``actor`` says whose robot the frame's ``demonstrator`` is (learner blue, other
@@ -462,22 +461,16 @@ class SoccerWorld(SoccerControllers):
         from matplotlib.patches import Circle, Rectangle
 
         p = self.params
-        L, W, t = p.field_length, p.field_width, 0.1  # walls drawn 0.1 thick
+        L, W = p.field_length, p.field_width
         ax.add_patch(Rectangle((0, 0), L, W, facecolor="#5a9e4b", edgecolor="none", zorder=0))
         ax.add_patch(Rectangle((L, p.goal_low), p.goal_depth, p.goal_high - p.goal_low,
                                facecolor="#e8e8e8", edgecolor="none", zorder=0))
         wall = dict(facecolor="#404040", edgecolor="none", zorder=1)
-        for x, y, w, h in (
-            (-t, -t, L + 2 * t, t), (-t, W, L + 2 * t, t), (-t, 0, t, W),
-            (L, 0, t, p.goal_low), (L, p.goal_high, t, W - p.goal_high),
-            (L, p.goal_low - t, p.goal_depth + t, t), (L, p.goal_high, p.goal_depth + t, t),
-            (L + p.goal_depth, p.goal_low, t, p.goal_high - p.goal_low),
-        ):
+        for x, y, w, h in self._walls():
             ax.add_patch(Rectangle((x, y), w, h, **wall))
         ax.plot([L / 2, L / 2], [0, W], color="white", lw=1, zorder=1)
         colours = {"learner": "#1f77b4", "other": "#d62ad6"}
-        idle = "learner" if actor == "other" else "other"
-        for key, who in (("demonstrator", actor), ("teammate", idle)):
+        for key, who in self._robots(actor):
             x, y = (float(v) for v in frame[key])
             ax.add_patch(Circle((x, y), p.robot_radius, facecolor=colours[who],
                                 edgecolor="black", lw=1, zorder=2))
@@ -486,10 +479,39 @@ class SoccerWorld(SoccerControllers):
         bx, by = (float(v) for v in frame["ball"])
         ax.add_patch(Circle((bx, by), p.ball_radius, facecolor="#ff8c00", edgecolor="black",
                             lw=0.8, zorder=4))
-        ax.set_xlim(-0.3, L + p.goal_depth + 0.3)
-        ax.set_ylim(-0.3, W + 0.3)
+        (x0, x1), (y0, y1) = self.view()
+        ax.set_xlim(x0, x1)
+        ax.set_ylim(y0, y1)
         ax.set_aspect("equal")
         ax.set_axis_off()
+
+    @staticmethod
+    def _robots(actor: str) -> tuple[tuple[str, str], ...]:
+        """(frame key, who) of the two robots: the frame's demonstrator is ``actor``."""
+        check_actor(actor)
+        return (("demonstrator", actor), ("teammate", "learner" if actor == "other" else "other"))
+
+    def sketch(self, frame: Frame, actor: str = "other") -> list[Shape]:
+        """Field, goal box, walls, centre line, robots (learner blue, other magenta, lettered)
+        and ball of ``frame``, back to front."""
+        p = self.params
+        L, W = p.field_length, p.field_width
+        out = [Shape("rect", (0.0, 0.0), (L, W), fill=(90, 158, 75)),
+               Shape("rect", (L, p.goal_low), (p.goal_depth, p.goal_high - p.goal_low),
+                     fill=(232, 232, 232))]
+        out += [Shape("rect", (x, y), (w, h), fill=(64, 64, 64)) for x, y, w, h in self._walls()]
+        out.append(Shape("line", (L / 2, 0.0), (L / 2, W), edge=(255, 255, 255)))
+        colours = {"learner": (31, 119, 180), "other": (214, 42, 214)}
+        for key, who in self._robots(actor):
+            out.append(Shape("disc", _xy(frame[key]), (p.robot_radius, p.robot_radius),
+                             fill=colours[who], edge=(0, 0, 0), label=who[0].upper()))
+        out.append(Shape("disc", _xy(frame["ball"]), (p.ball_radius, p.ball_radius),
+                         fill=(255, 140, 0), edge=(0, 0, 0)))
+        return out
+
+
+def _xy(point) -> tuple[float, float]:
+    return float(point[0]), float(point[1])
 
 
 class SoccerEpisode:
@@ -671,8 +693,3 @@ class SoccerEpisode:
 
 _FLAGS = tuple(np.array([(k >> i) & 1 for i in range(len(BEHAVIORS))], dtype=bool)
                for k in range(1 << len(BEHAVIORS)))
-
-
-def _check_actor(actor: str) -> None:
-    if actor not in ACTORS:
-        raise ValueError(f"actor must be 'learner' or 'other', got {actor!r}")

@@ -15,7 +15,8 @@ import pymunk
 
 from repro.errors import ReproError
 from repro.worlds import fastpath, geometry
-from repro.worlds.base import Behavior, Command, Frame, Placement, Variable
+from repro.worlds.base import Behavior, Command, Frame, Placement, Shape, Variable, noisy_frame
+from repro.worlds.params import check_actor, check_fields, point
 from repro.worlds.tabletop_geometry import add, along, box_dist, detour, hits, in_areas
 
 try:  # built by the install where a C compiler is at hand (setup.py); else Python alone
@@ -35,15 +36,6 @@ _TASKS = (
     (BLUE, CYAN, REACH_BLUE, PULL_TO_CYAN),
 )
 _BOX_KEYS = ("red_box", "blue_box")
-_ACTORS = ("learner", "other")
-
-
-def _point(value, name: str) -> tuple[float, float]:
-    try:
-        x, y = (float(v) for v in value)
-    except (TypeError, ValueError):
-        raise ReproError(f"{name}: must be a point [x, y] of two numbers") from None
-    return (x, y)
 
 
 @dataclass(frozen=True)
@@ -128,25 +120,8 @@ class TabletopParams:
     """Least gap between a starting palm and a box (a palm placed closer is moved out)."""
 
     def __post_init__(self):
-        for f in ("learner_rest", "other_rest", "red_box", "blue_box", "magenta_area", "cyan_area"):
-            object.__setattr__(self, f, _point(getattr(self, f), f))
-        for f in ("eval_palm_x", "eval_palm_y"):
-            v = getattr(self, f)
-            if not isinstance(v, (list, tuple)) or not v:
-                raise ReproError(f"must be a non-empty list of numbers (got {v!r})", key=f)
-            object.__setattr__(self, f, tuple(_finite(f, x) for x in v))
-        for f, (lo, hi) in _TT_RANGES.items():
-            v = _finite(f, getattr(self, f))
-            low_ok = v >= lo if f in _TT_MAY_BE_ZERO else v > lo
-            if not (low_ok and v <= hi):
-                low = f"{lo:g} <=" if f in _TT_MAY_BE_ZERO else f"{lo:g} <"
-                raise ReproError(f"must be {low} value <= {hi:g} (got {getattr(self, f)!r})",
-                                 key=f)
-            object.__setattr__(self, f, v)
-        for f, (lo, hi) in _TT_INTEGERS.items():
-            v = getattr(self, f)
-            if isinstance(v, bool) or not isinstance(v, int) or not lo <= v <= hi:
-                raise ReproError(f"must be an integer {lo}..{hi} (got {v!r})", key=f)
+        check_fields(self, points=_TT_POINTS, lists=("eval_palm_x", "eval_palm_y"),
+                     integers=_TT_INTEGERS, ranges=_TT_RANGES, may_be_low=_TT_MAY_BE_ZERO)
         if self.control_period / self.substeps > 1 / 30 + 1e-12:
             raise ReproError(
                 f"physics step {self.control_period / self.substeps:.4g} s exceeds "
@@ -167,16 +142,11 @@ _TT_RANGES = {
     "control_period": (0.0, 5.0), "distance_range": (0.0, 1e3), "observe_sigma": (0.0, 1.0),
     "eval_shift": (0.0, 1.0), "start_jitter": (0.0, 1.0), "start_clearance": (0.0, 1.0),
 }
+_TT_POINTS = ("learner_rest", "other_rest", "red_box", "blue_box", "magenta_area", "cyan_area")
 _TT_MAY_BE_ZERO = {"floor_mu", "contact_friction", "elasticity", "detour_margin",
                    "observe_sigma", "eval_shift", "start_jitter", "start_clearance"}
 _TT_INTEGERS = {"substeps": (1, 200), "solver_iterations": (1, 1000),
                 "episode_steps": (1, 100000), "bins": (1, 1000)}
-
-
-def _finite(name: str, v) -> float:
-    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-        raise ReproError(f"must be a finite number (got {v!r})", key=name)
-    return float(v)
 
 
 def _tabletop_cross_checks(p: TabletopParams) -> None:
@@ -370,7 +340,7 @@ class TabletopWorld:
     def evaluation_placements(self, actor: str = "learner") -> list[Placement]:
         """The 81 evaluation placements for ``actor`` (palm grid outer, x then y; the 9 box
         patterns inner: nominal, red +x, -x, +y, -y, blue +x, -x, +y, -y)."""
-        _check_actor(actor)
+        check_actor(actor)
         p = self.params
         s = p.eval_shift
         shifts = ((0.0, 0.0), (s, 0.0), (-s, 0.0), (0.0, s), (0.0, -s))
@@ -388,7 +358,7 @@ class TabletopWorld:
     def random_placement(self, rng: np.random.Generator, actor: str = "learner") -> Placement:
         """Boxes jittered around their nominal centres, then the palm uniform over ``actor``'s
         half of the table, redrawn while it is closer than ``start_clearance`` to a box."""
-        _check_actor(actor)
+        check_actor(actor)
         p = self.params
         j = p.start_jitter
         red = tuple(float(v) for v in np.add(p.red_box, rng.uniform(-j, j, 2)))
@@ -435,16 +405,13 @@ class TabletopWorld:
     def new_episode(self, placement: Placement, actor: str = "learner") -> TabletopEpisode:
         """A fresh rollout (new ``pymunk.Space``) from ``placement`` = (acting palm, red box
         centre, blue box centre); the idle player's palm rests at its table edge."""
-        _check_actor(actor)
+        check_actor(actor)
         return TabletopEpisode(self, placement, actor)
 
     def observe(self, frame: Frame, rng: np.random.Generator) -> Frame:
         """``frame`` with independent Gaussian error (``observe_sigma``) on every coordinate,
         drawn in ``frame_keys`` order."""
-        s = self.params.observe_sigma
-        return {
-            k: np.asarray(frame[k], dtype=float) + rng.normal(0.0, s, 2) for k in self.frame_keys
-        }
+        return noisy_frame(frame, self.frame_keys, self.params.observe_sigma, rng)
 
     def expert_action(self, behavior: int, frame: Frame, phase: int) -> tuple[int, int]:
         """Reach the behavior's box; once the palm touches it, pull it to the area (phase 1).
@@ -463,7 +430,7 @@ class TabletopWorld:
         the idle player's palm is drawn at its resting place. Returns ``ax``."""
         from matplotlib.patches import Circle, Rectangle
 
-        _check_actor(actor)
+        check_actor(actor)
         p = self.params
         h, ha = self._h, self._ha
         table = Rectangle(
@@ -500,19 +467,69 @@ class TabletopWorld:
                     zorder=2,
                 )
             )
-        idle = "learner" if actor == "other" else "other"
-        rest = p.learner_rest if idle == "learner" else p.other_rest
-        palms = ((actor, tuple(float(v) for v in frame["palm"])), (idle, rest))
+        palms = self._palms(frame, actor)[::-1]
         colours = {"learner": "#f2c9a0", "other": "#a0a0a0"}
         for who, (x, y) in palms:
             ax.add_patch(
                 Circle((x, y), p.palm_radius, facecolor=colours[who], edgecolor="black", zorder=3)
             )
             ax.text(x, y, who[0].upper(), ha="center", va="center", fontsize=7, zorder=4)
-        ax.set_xlim(-0.03, p.table_width + 0.03)
-        ax.set_ylim(-0.03, p.table_depth + 0.03)
+        (x0, x1), (y0, y1) = self.view()
+        ax.set_xlim(x0, x1)
+        ax.set_ylim(y0, y1)
         ax.set_aspect("equal")
         return ax
+
+    def sketch(self, frame: Frame, actor: str = "other") -> list[Shape]:
+        """Table, areas, boxes and palms of ``frame`` (the acting palm lettered by ``actor``,
+        the idle one at its resting place), back to front."""
+        p = self.params
+        ha, h = self._ha, self._h
+        out = [Shape("rect", (0.0, 0.0), (p.table_width, p.table_depth), fill=(232, 220, 196),
+                     edge=(107, 90, 62), width=2)]
+        for (cx, cy), colour in zip(self._areas, ((255, 166, 255), (166, 255, 255)),
+                                    strict=True):
+            out.append(Shape("rect", (cx - ha, cy - ha), (p.area_size, p.area_size),
+                             fill=colour))
+        for key, colour in zip(_BOX_KEYS, ((255, 0, 0), (0, 0, 255)), strict=True):
+            bx, by = (float(v) for v in frame[key])
+            out.append(Shape("rect", (bx - h, by - h), (p.box_size, p.box_size), fill=colour,
+                             edge=(0, 0, 0)))
+        colours = {"learner": (242, 201, 160), "other": (160, 160, 160)}
+        for who, xy in self._palms(frame, actor):
+            out.append(Shape("disc", xy, (p.palm_radius, p.palm_radius), fill=colours[who],
+                             edge=(0, 0, 0), label=who[0].upper()))
+        return out
+
+    def _palms(self, frame: Frame, actor: str):
+        """(who, (x, y)) of both palms: the frame's ``palm`` is ``actor``'s, the idle one
+        rests at its table edge."""
+        check_actor(actor)
+        p = self.params
+        idle = "learner" if actor == "other" else "other"
+        rest = p.learner_rest if idle == "learner" else p.other_rest
+        return ((idle, tuple(rest)), (actor, tuple(float(v) for v in frame["palm"])))
+
+    # ---- extent and drive ------------------------------------------------------------------
+
+    @property
+    def top_speed(self) -> float:
+        """A palm's top speed, m/s (``palm_speed``)."""
+        return float(self.params.palm_speed)
+
+    grasps = True  # ``Command.grasp`` takes or holds a box the palm touches
+
+    def extent(self) -> tuple[tuple[float, float], tuple[float, float]]:
+        """Every point stays on the table or in its walls: x in [-2 wall_thickness,
+        table_width + 2 wall_thickness], y likewise with table_depth, metres."""
+        p = self.params
+        t = p.wall_thickness
+        return (-2 * t, p.table_width + 2 * t), (-2 * t, p.table_depth + 2 * t)
+
+    def view(self) -> tuple[tuple[float, float], tuple[float, float]]:
+        """The table with a 0.03 m margin, metres."""
+        p = self.params
+        return (-0.03, p.table_width + 0.03), (-0.03, p.table_depth + 0.03)
 
 
 class TabletopEpisode:
@@ -533,8 +550,8 @@ class TabletopEpisode:
         self.speed_bound_violations = 0  # periods where an unwatched box outran the bound
         self._watch = world._ha + p.box_speed_bound * p.control_period
         try:
-            palm, red, blue = (_point(q, "placement") for q in placement.points)
-        except ValueError:
+            palm, red, blue = (point("placement", tuple(q)) for q in placement.points)
+        except (TypeError, ValueError):
             raise ReproError("placement: expected three points (palm, red box, blue box)") from None
         rest = p.other_rest if actor == "learner" else p.learner_rest
 
@@ -879,11 +896,6 @@ def compiled_period(world: TabletopWorld, episode: TabletopEpisode):
     return _tabletop_period.Period(period_constants(world), world.params.substeps,
                                    (h.space, *h.bodies, h.step, h.set_position),
                                    h.position_offset, (episode.space, *bodies))
-
-
-def _check_actor(actor: str) -> None:
-    if actor not in _ACTORS:
-        raise ValueError(f"actor must be 'learner' or 'other', not {actor!r}")
 
 
 __all__ = ["ACTIONS", "TabletopEpisode", "TabletopParams", "TabletopWorld"]
