@@ -75,36 +75,53 @@ def main() -> None:
 
 
 class Registered(click.ParamType):
-    """A name registered in one of repro's registries; the choices are read from the registry
-    when the value is parsed (so a world or method registered later is accepted too)."""
+    """A name registered in one of repro's registries (``repro.registry``); the choices are
+    read from the registry when the value is parsed (so a world or method registered later is
+    accepted too). ``registry`` returns the registry, imported only when asked for."""
 
-    def __init__(self, metavar: str, names):
-        self.name, self._names = metavar, names
+    def __init__(self, metavar: str, registry):
+        self.name, self._registry = metavar, registry
 
     def convert(self, value, param, ctx):
-        known = self._names()
+        known = self._registry().names()
         if value not in known:
             self.fail(f"unknown {self.name.lower()} {value!r} (known: {', '.join(known)})",
                       param, ctx)
         return value
 
+    def rows(self) -> list[tuple[str, str]]:
+        """(name, help) of every member, from the registry's ``help_text``."""
+        return [tuple(line.split(": ", 1)) for line in self._registry().help_text().splitlines()]
 
-def _world_names():
-    from repro.worlds import world_names
 
-    return world_names()
+class _ListsChoices(click.Command):
+    """A command whose --help ends with the members of every registry its arguments and
+    options choose from, each with its line of help (``Registry.help_text``)."""
+
+    def format_epilog(self, ctx, formatter):
+        for param in self.get_params(ctx):
+            if isinstance(param.type, Registered):
+                with formatter.section(f"{param.type.name} is one of"):
+                    formatter.write_dl(param.type.rows())
+        super().format_epilog(ctx, formatter)
+
+
+def _worlds():
+    from repro.worlds import WORLDS
+
+    return WORLDS
 
 
 def _recognizers():
     from repro.learning.recognizers import RECOGNIZERS
 
-    return RECOGNIZERS.names()
+    return RECOGNIZERS
 
 
 def _value_readings():
     from repro.learning.recognizers import VALUE_READINGS
 
-    return VALUE_READINGS.names()
+    return VALUE_READINGS
 
 
 def _load(protocol_path: str, overrides: tuple[str, ...], seeds=None, episodes=None):
@@ -405,8 +422,8 @@ def report(results_dir):
     click.echo(claims_report(path), nl=False)
 
 
-@main.command()
-@click.argument("world", type=Registered("WORLD", _world_names))
+@main.command(cls=_ListsChoices)
+@click.argument("world", type=Registered("WORLD", _worlds))
 @click.argument("behavior")
 @click.option("--out", type=click.Path(dir_okay=False), default=None,
               help="Demonstration file to write [default: <world>-<behavior>.jsonl].")
@@ -461,16 +478,16 @@ def demonstrate(world, behavior, out, seed, gif, models, as_json, overrides):
                    f"placements; demonstrations in {out}")
 
 
-@main.command()
+@main.command(cls=_ListsChoices)
 @click.argument("models", type=click.Path(dir_okay=False))
 @click.argument("demos", type=click.Path(dir_okay=False))
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object per demonstration.")
 @click.option("--method", type=Registered("METHOD", _recognizers), default=None,
-              help="Recognizer (value_rise: the paper's rise of value; see docs/method.md) "
-              "[default: the one the models were trained with].")
+              help="Recognizer, one of those listed below (see docs/method.md) [default: the "
+              "one the models were trained with].")
 @click.option("--value", type=Registered("READING", _value_readings), default=None,
-              help="Value a module reads at the demonstrator's state (binned or "
-              "interpolated) [default: the models' own].")
+              help="Value a module reads at the demonstrator's state, one of those listed "
+              "below [default: the models' own].")
 @click.option("--gif", type=click.Path(dir_okay=False), default=None,
               help="Also draw the first demonstration with its recognition as an animated GIF.")
 @_user_errors
@@ -534,8 +551,8 @@ def bench(as_json, quick, scaling):
     click.echo(json.dumps(res, indent=1) if as_json else format_report(res), nl=not as_json)
 
 
-@main.command()
-@click.argument("world", type=Registered("WORLD", _world_names))
+@main.command(cls=_ListsChoices)
+@click.argument("world", type=Registered("WORLD", _worlds))
 @click.option("--models", type=click.Path(dir_okay=False), default=None,
               help="Trained modules (models/<condition>-seed<k>.npz of a run): show live "
               "recognition beside the field.")
