@@ -142,18 +142,6 @@ class GridWorld:
                       fill=(240, 240, 240), edge=(0, 0, 0)),
                 Shape("disc", (x, y), (0.3, 0.3), fill=(31, 119, 180), label=actor[0].upper())]
 
-    def draw(self, ax, frame: Frame, actor: str = "other") -> None:
-        from matplotlib.patches import Circle, Rectangle
-
-        for s in self.sketch(frame, actor):
-            if s.kind == "rect":
-                ax.add_patch(Rectangle(s.xy, *s.size, facecolor="#f0f0f0", edgecolor="black"))
-            else:
-                ax.add_patch(Circle(s.xy, s.size[0], facecolor="#1f77b4"))
-        (x0, x1), (y0, y1) = self.view()
-        ax.set_xlim(x0, x1)
-        ax.set_ylim(y0, y1)
-
 
 class GridEpisode:
     """One rollout; appends its record to ``JOURNAL``."""

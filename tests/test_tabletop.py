@@ -472,7 +472,9 @@ def test_draw_smoke(world, tmp_path):
 
     fig, ax = plt.subplots()
     ep = world.new_episode(world.evaluation_placements()[0])
-    assert world.draw(ax, ep.frame(), actor="learner") is ax
+    from repro.worlds.render import draw_world
+
+    assert draw_world(ax, world, ep.frame(), actor="learner") is ax
     assert len(ax.patches) == 7  # table, 2 areas, 2 boxes, 2 palms (the idle one at rest)
     fig.savefig(tmp_path / "t.png")
     plt.close(fig)

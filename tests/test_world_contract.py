@@ -20,6 +20,7 @@ from matplotlib.figure import Figure
 from repro.errors import ReproError
 from repro.worlds import WORLDS, make_world, params
 from repro.worlds.base import Command, Placement, Shape
+from repro.worlds.render import draw_world
 
 NAMES = WORLDS.names()
 
@@ -163,8 +164,7 @@ def test_the_picture_shows_every_body_inside_the_view(world):
                for s in shapes if s.kind != "line"]
     for k in world.frame_keys:  # every point of the frame is the centre of a drawn shape
         assert any(math.dist(c, frame[k]) < 1e-9 for c in centres), k
-    ax = Figure().add_subplot()
-    world.draw(ax, frame, "other")
+    ax = draw_world(Figure().add_subplot(), world, frame, "other")
     (vx0, vx1), (vy0, vy1) = world.view()
     assert ax.get_xlim() == pytest.approx((vx0, vx1)) and ax.get_ylim() == pytest.approx((vy0,
                                                                                           vy1))

@@ -29,6 +29,27 @@ ETA_COUNTS = ("transition", "pair", "state")
 MAX_GATE_ROUNDS = 5
 
 
+def q_row(module, s: int, staying, successor_value) -> np.ndarray:
+    """(A,) ``Q(s, a) = sum_s' P(s'|s,a) [R(s') + gamma v(s')]`` over the counted successors
+    of every tried pair, ``v = successor_value(dst, cnt, n_pair)`` ((k,) arrays of a pair's
+    successors, their counts and the pair's count); an untried pair by the module's
+    ``untried`` rule: 0, or ``R(s) + gamma * staying()`` (the pair modelled as staying in
+    ``s``). Zeros at the goal state."""
+    q = np.zeros(module.n_actions)
+    if s == module.goal:
+        return q
+    R, g = module.reward_model, module.gamma
+    untried_q = 0.0 if module.untried == "zero" else R[s] + g * staying()
+    for a in range(module.n_actions):
+        succ = module.successors(s, a)
+        if succ is None:
+            q[a] = untried_q
+            continue
+        dst, cnt, n_pair = succ
+        q[a] = np.dot(cnt / n_pair, R[dst] + g * successor_value(dst, cnt, n_pair))
+    return q
+
+
 @BACKUPS.register("paper")
 class PaperBackup:
     """The paper's rule: ``Q(s,a) = sum_s' P(s'|s,a) [R(s') + gamma V'(s')]`` with
@@ -127,21 +148,10 @@ class PaperBackup:
 
     def q_values(self, module, s: int) -> np.ndarray:
         """(A,) ``Q(s, .)`` from ``module.V``; zeros at the goal state."""
+        V, Vo = module.V, module.observed_value
         s = int(s)
-        q = np.zeros(module.n_actions)
-        if s == module.goal:
-            return q
-        R, V, Vo, g = module.reward_model, module.V, module.observed_value, module.gamma
-        untried_q = 0.0 if module.untried == "zero" else R[s] + g * max(V[s], Vo[s])
-        for a in range(module.n_actions):
-            succ = module.successors(s, a)
-            if succ is None:
-                q[a] = untried_q
-                continue
-            dst, cnt, n_pair = succ
-            vp = np.maximum(V[dst], self._successor_weights(module, dst, cnt, n_pair))
-            q[a] = np.dot(cnt / n_pair, R[dst] + g * vp)
-        return q
+        return q_row(module, s, lambda: max(V[s], Vo[s]), lambda dst, cnt, n_pair: np.maximum(
+            V[dst], self._successor_weights(module, dst, cnt, n_pair)))
 
     def recognition_values(self, module, states) -> np.ndarray:
         """(T,) ``max(V(s), eta^n V^o(s))``, n = own transitions from ``s``; ``R(goal)`` at
@@ -341,20 +351,9 @@ class ImplicitImitationBackup:
     def q_values(self, module, s: int) -> np.ndarray:
         """(A,) own ``Q_o(s, .)`` with the augmented ``V``; untried pairs by the module's
         ``untried`` rule; zeros at the goal state."""
+        V = module.V
         s = int(s)
-        q = np.zeros(module.n_actions)
-        if s == module.goal:
-            return q
-        R, V, g = module.reward_model, module.V, module.gamma
-        untried_q = 0.0 if module.untried == "zero" else R[s] + g * V[s]
-        for a in range(module.n_actions):
-            succ = module.successors(s, a)
-            if succ is None:
-                q[a] = untried_q
-                continue
-            dst, cnt, n_pair = succ
-            q[a] = np.dot(cnt / n_pair, R[dst] + g * V[dst])
-        return q
+        return q_row(module, s, lambda: V[s], lambda dst, cnt, n_pair: V[dst])
 
     def recognition_values(self, module, states) -> np.ndarray:
         """(T,) the augmented ``V(s)``; ``R(goal)`` at the goal state."""

@@ -40,9 +40,9 @@ class QLearningModule(TabularModule):
         var_index: positions of this module's variables in the world's state-variable vector.
         quantizer: bins of those variables; states ``0 .. quantizer.n_states - 1``.
         n_actions: A, the number of actions.
-        gamma: discount.
         alpha: step size of the Q update (0 < alpha <= 1).
-        tol: tolerance of the ``V^o`` chain evaluation.
+        options: ``gamma`` (discount, default 0.9) and ``tol`` (tolerance of the ``V^o``
+            chain evaluation, default 1e-8), as for ``TabularModule``.
 
     Attributes:
         goal: index of the extra absorbing goal state (``quantizer.n_states``).
@@ -52,18 +52,9 @@ class QLearningModule(TabularModule):
             ``set_observed``.
     """
 
-    def __init__(
-        self,
-        name: str,
-        var_index: tuple[int, ...],
-        quantizer: Quantizer,
-        n_actions: int,
-        *,
-        gamma: float = 0.9,
-        alpha: float = 0.1,
-        tol: float = 1e-8,
-    ):
-        super().__init__(name, var_index, quantizer, n_actions, gamma, tol)
+    def __init__(self, name: str, var_index: tuple[int, ...], quantizer: Quantizer,
+                 n_actions: int, *, alpha: float = 0.1, **options):
+        super().__init__(name, var_index, quantizer, n_actions, **options)
         if not 0.0 < alpha <= 1.0:
             raise ValueError("need 0 < alpha <= 1")
         self.alpha = float(alpha)
@@ -230,7 +221,7 @@ class DynaQModule(QLearningModule):
     Args:
         planning_steps: model backups after each real transition (default 10).
         rng: seed or ``numpy.random.Generator`` for the model sampling (default seed 0).
-        options: ``gamma``, ``alpha``, ``tol`` as for ``QLearningModule``.
+        options: ``alpha``, ``gamma``, ``tol`` as for ``QLearningModule``.
     """
 
     def __init__(self, name: str, var_index: tuple[int, ...], quantizer: Quantizer,

@@ -39,15 +39,15 @@ class BehaviorModule(TabularModule):
         var_index: positions of this module's variables in the world's state-variable vector.
         quantizer: bins of those variables; states ``0 .. quantizer.n_states - 1``.
         n_actions: A, the number of actions.
-        gamma: discount.
         eta: base of the observation weight ``eta^n`` (``0 < eta <= 1``).
         eta_count: what ``n`` counts for a successor ``s'`` of ``(s, a)``: ``"transition"``
             ``N[s,a,s']``, ``"pair"`` ``N[s,a]``, ``"state"`` own transitions from ``s'``.
         untried: ``Q`` of a never-tried pair: ``"zero"``, or ``"self_loop"``
             ``R(s) + gamma * max(V(s), V^o(s))`` (the pair modelled as staying in ``s``, n = 0).
-        tol: planning stops when no value changes by more than ``tol`` in a sweep.
         backup: how observation enters planning (``repro.learning.backups``); by default
             ``PaperBackup(eta, eta_count)``, the paper's rule.
+        options: ``gamma`` (discount, default 0.9) and ``tol`` (planning stops when no value
+            changes by more than ``tol`` in a sweep, default 1e-8), as for ``TabularModule``.
 
     Attributes:
         goal: index of the extra absorbing goal state (``quantizer.n_states``).
@@ -56,20 +56,9 @@ class BehaviorModule(TabularModule):
         observed_value: (n_states,) ``V^o``, zeros until ``set_observed``.
     """
 
-    def __init__(
-        self,
-        name: str,
-        var_index: tuple[int, ...],
-        quantizer: Quantizer,
-        n_actions: int,
-        *,
-        gamma: float = 0.9,
-        eta: float = 0.9,
-        eta_count: str = "transition",
-        untried: str = "self_loop",
-        tol: float = 1e-8,
-        backup=None,
-    ):
+    def __init__(self, name: str, var_index: tuple[int, ...], quantizer: Quantizer,
+                 n_actions: int, *, eta: float = 0.9, eta_count: str = "transition",
+                 untried: str = "self_loop", backup=None, **options):
         if backup is None:
             backup = PaperBackup(eta, eta_count)
         elif isinstance(backup, PaperBackup):
@@ -78,7 +67,7 @@ class BehaviorModule(TabularModule):
             raise ValueError(f"untried must be one of {UNTRIED_RULES}, got {untried!r}")
         if not 0.0 < eta <= 1.0:
             raise ValueError("need 0 < eta <= 1")
-        super().__init__(name, var_index, quantizer, n_actions, gamma, tol)
+        super().__init__(name, var_index, quantizer, n_actions, **options)
         self.eta = float(eta)
         self.eta_count = eta_count
         self.untried = untried

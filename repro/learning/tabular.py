@@ -41,7 +41,7 @@ class TabularModule:
     """
 
     def __init__(self, name: str, var_index: tuple[int, ...], quantizer: Quantizer,
-                 n_actions: int, gamma: float, tol: float):
+                 n_actions: int, *, gamma: float = 0.9, tol: float = 1e-8):
         if not 0.0 <= gamma <= 1.0:
             raise ValueError(f"need 0 <= gamma <= 1, got {gamma!r}")
         if len(var_index) != quantizer.n_vars:

@@ -61,7 +61,7 @@ def _disc(pygame, surface, view, shape, font):
     if shape.edge is not None:
         pygame.draw.circle(surface, shape.edge, c, r, shape.width)
     if shape.label:
-        img = font.render(shape.label, True, (255, 255, 255))
+        img = font.render(shape.label, True, shape.ink)
         surface.blit(img, img.get_rect(center=c))
 
 

@@ -127,7 +127,7 @@ class Shape:
     ``kind``: ``"rect"`` (``xy`` its lower-left corner, ``size`` its (width, height)),
     ``"disc"`` (``xy`` its centre, ``size`` (radius, radius)) or ``"line"`` (from ``xy`` to
     ``size``). ``fill`` and ``edge``: (r, g, b) 0..255, or ``None`` for none; ``width``: the
-    edge's width, pixels; ``label``: a letter written at the centre."""
+    edge's width, pixels; ``label``: a letter written at the centre in colour ``ink``."""
 
     kind: str
     xy: tuple[float, float]
@@ -136,6 +136,7 @@ class Shape:
     edge: tuple[int, int, int] | None = None
     width: int = 1
     label: str = ""
+    ink: tuple[int, int, int] = (255, 255, 255)
 
 
 class World(Protocol):
@@ -193,12 +194,9 @@ class World(Protocol):
         """The region every point of every frame stays in, metres."""
 
     def view(self) -> Bounds:
-        """The region a picture of the world shows, metres (contains ``extent``'s field)."""
-
-    def draw(self, ax, frame: Frame, actor: str = "other") -> None:
-        """Draw ``frame`` on matplotlib axes ``ax``, limits ``view()``; ``actor`` says whose
-        agent the frame's first point is."""
+        """The region a picture of the world shows, metres."""
 
     def sketch(self, frame: Frame, actor: str = "other") -> list[Shape]:
-        """The picture of ``frame`` as primitives, back to front (the play window draws them
-        with pygame); ``actor`` as for ``draw``."""
+        """The picture of ``frame`` as primitives, back to front, drawn by matplotlib
+        (``repro.worlds.render``) and by pygame (``repro.play.draw``) alike; ``actor`` says
+        whose agent the frame's first point is."""

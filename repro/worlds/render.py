@@ -1,8 +1,8 @@
 """Pictures of a world: one frame as PNG or as an RGB array, a demonstration as an animated GIF.
 
 Headless: figures are made with matplotlib's Agg canvas directly (pyplot and its global backend
-are never touched), GIFs are written by matplotlib's Pillow writer. Each world draws itself
-with ``world.draw(ax, frame, actor=...)``; this module only owns figures and files.
+are never touched), GIFs are written by matplotlib's Pillow writer. Each world gives its picture
+as primitives, ``world.sketch(frame, actor)``; ``draw_world`` puts them on matplotlib axes.
 
 With a ``RecognitionPanel`` (plain arrays: this module knows nothing of learning) the picture
 shows, beside the field, every module's reliability as a bar against the threshold and its
@@ -31,9 +31,38 @@ def _figure(width_in: float) -> tuple[Figure, object]:
     return fig, ax
 
 
+def _rgb(colour) -> tuple[float, float, float] | str:
+    return "none" if colour is None else tuple(c / 255.0 for c in colour)
+
+
+def draw_world(ax, world: World, frame: Frame, actor: str = "other"):
+    """``world.sketch(frame, actor)`` on matplotlib axes ``ax``, back to front, over
+    ``world.view()``, axes off. Returns ``ax``."""
+    from matplotlib.patches import Circle, Rectangle
+
+    for z, s in enumerate(world.sketch(frame, actor)):
+        style = dict(facecolor=_rgb(s.fill), edgecolor=_rgb(s.edge), linewidth=s.width, zorder=z)
+        if s.kind == "rect":
+            ax.add_patch(Rectangle(s.xy, *s.size, **style))
+        elif s.kind == "disc":
+            ax.add_patch(Circle(s.xy, s.size[0], **style))
+        else:
+            ax.plot([s.xy[0], s.size[0]], [s.xy[1], s.size[1]], color=_rgb(s.edge),
+                    lw=s.width, zorder=z)
+        if s.label:
+            ax.text(*s.xy, s.label, ha="center", va="center", color=_rgb(s.ink), fontsize=8,
+                    zorder=z)
+    (x0, x1), (y0, y1) = world.view()
+    ax.set_xlim(x0, x1)
+    ax.set_ylim(y0, y1)
+    ax.set_aspect("equal")
+    ax.set_axis_off()
+    return ax
+
+
 def _draw(world: World, ax, frame: Frame, actor: str, title: str | None) -> None:
     ax.clear()
-    world.draw(ax, frame, actor=actor)
+    draw_world(ax, world, frame, actor)
     if title:
         ax.set_title(title, fontsize=9)
 

@@ -454,37 +454,6 @@ class SoccerWorld(SoccerControllers):
                 (L, p.goal_low - t, p.goal_depth + t, t), (L, p.goal_high, p.goal_depth + t, t),
                 (L + p.goal_depth, p.goal_low, t, p.goal_high - p.goal_low))
 
-    def draw(self, ax, frame: Frame, actor: str = "other") -> None:
-        """Draw field, walls, goal, ball and robots of ``frame`` on matplotlib axes ``ax``;
-        ``actor`` says whose robot the frame's ``demonstrator`` is (learner blue, other
-        magenta)."""
-        from matplotlib.patches import Circle, Rectangle
-
-        p = self.params
-        L, W = p.field_length, p.field_width
-        ax.add_patch(Rectangle((0, 0), L, W, facecolor="#5a9e4b", edgecolor="none", zorder=0))
-        ax.add_patch(Rectangle((L, p.goal_low), p.goal_depth, p.goal_high - p.goal_low,
-                               facecolor="#e8e8e8", edgecolor="none", zorder=0))
-        wall = dict(facecolor="#404040", edgecolor="none", zorder=1)
-        for x, y, w, h in self._walls():
-            ax.add_patch(Rectangle((x, y), w, h, **wall))
-        ax.plot([L / 2, L / 2], [0, W], color="white", lw=1, zorder=1)
-        colours = {"learner": "#1f77b4", "other": "#d62ad6"}
-        for key, who in self._robots(actor):
-            x, y = (float(v) for v in frame[key])
-            ax.add_patch(Circle((x, y), p.robot_radius, facecolor=colours[who],
-                                edgecolor="black", lw=1, zorder=2))
-            ax.text(x, y, who[0].upper(), ha="center", va="center", color="white",
-                    fontsize=8, zorder=3)
-        bx, by = (float(v) for v in frame["ball"])
-        ax.add_patch(Circle((bx, by), p.ball_radius, facecolor="#ff8c00", edgecolor="black",
-                            lw=0.8, zorder=4))
-        (x0, x1), (y0, y1) = self.view()
-        ax.set_xlim(x0, x1)
-        ax.set_ylim(y0, y1)
-        ax.set_aspect("equal")
-        ax.set_axis_off()
-
     @staticmethod
     def _robots(actor: str) -> tuple[tuple[str, str], ...]:
         """(frame key, who) of the two robots: the frame's demonstrator is ``actor``."""

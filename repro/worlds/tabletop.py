@@ -422,63 +422,7 @@ class TabletopWorld:
             return pull, 1
         return reach, 0
 
-    # ---- drawing ---------------------------------------------------------------------------
-
-    def draw(self, ax, frame: Frame, actor: str = "other"):
-        """Draw the table, the areas, the boxes and the palms of ``frame`` on matplotlib axes
-        ``ax``: ``actor`` says whose palm the frame's ``palm`` is (learner tan, other grey);
-        the idle player's palm is drawn at its resting place. Returns ``ax``."""
-        from matplotlib.patches import Circle, Rectangle
-
-        check_actor(actor)
-        p = self.params
-        h, ha = self._h, self._ha
-        table = Rectangle(
-            (0, 0),
-            p.table_width,
-            p.table_depth,
-            facecolor="#e8dcc4",
-            edgecolor="#6b5a3e",
-            linewidth=2,
-            zorder=0,
-        )
-        ax.add_patch(table)
-        for (cx, cy), colour in zip(self._areas, ("magenta", "cyan"), strict=True):
-            ax.add_patch(
-                Rectangle(
-                    (cx - ha, cy - ha),
-                    p.area_size,
-                    p.area_size,
-                    facecolor=colour,
-                    alpha=0.35,
-                    edgecolor=colour,
-                    zorder=1,
-                )
-            )
-        for key, colour in zip(_BOX_KEYS, ("red", "blue"), strict=True):
-            bx, by = (float(v) for v in frame[key])
-            ax.add_patch(
-                Rectangle(
-                    (bx - h, by - h),
-                    p.box_size,
-                    p.box_size,
-                    facecolor=colour,
-                    edgecolor="black",
-                    zorder=2,
-                )
-            )
-        palms = self._palms(frame, actor)[::-1]
-        colours = {"learner": "#f2c9a0", "other": "#a0a0a0"}
-        for who, (x, y) in palms:
-            ax.add_patch(
-                Circle((x, y), p.palm_radius, facecolor=colours[who], edgecolor="black", zorder=3)
-            )
-            ax.text(x, y, who[0].upper(), ha="center", va="center", fontsize=7, zorder=4)
-        (x0, x1), (y0, y1) = self.view()
-        ax.set_xlim(x0, x1)
-        ax.set_ylim(y0, y1)
-        ax.set_aspect("equal")
-        return ax
+    # ---- picture ---------------------------------------------------------------------------
 
     def sketch(self, frame: Frame, actor: str = "other") -> list[Shape]:
         """Table, areas, boxes and palms of ``frame`` (the acting palm lettered by ``actor``,
@@ -498,7 +442,7 @@ class TabletopWorld:
         colours = {"learner": (242, 201, 160), "other": (160, 160, 160)}
         for who, xy in self._palms(frame, actor):
             out.append(Shape("disc", xy, (p.palm_radius, p.palm_radius), fill=colours[who],
-                             edge=(0, 0, 0), label=who[0].upper()))
+                             edge=(0, 0, 0), label=who[0].upper(), ink=(0, 0, 0)))
         return out
 
     def _palms(self, frame: Frame, actor: str):
