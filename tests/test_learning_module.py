@@ -95,3 +95,40 @@ def test_bad_options_raise():
         line_module(untried="optimistic")
     with pytest.raises(ValueError):
         line_module().record(0, 3, 1)
+
+
+# ---- what every kind shares (repro.learning.tabular.TabularModule) -------------------------
+
+@pytest.mark.parametrize("kind", ["model_based", "q_learning", "dyna_q"])
+def test_every_kind_shares_the_states_the_reward_model_and_the_choice(kind):
+    from repro.learning.tabular import LEARNER_KINDS, TabularModule
+
+    m = LEARNER_KINDS.get(kind)("b", (1,), Quantizer([0], [4], [4]), 3)
+    assert isinstance(m, TabularModule) and (m.n_states, m.goal) == (5, 4)
+    x = np.array([[9.0, 0.5], [9.0, 3.9]])
+    np.testing.assert_array_equal(m.project(x, np.array([False, True])), [0, m.goal])
+    assert m.project_one((9.0, 2.5)) == 2
+    m.record(0, 0, 1)
+    m.record(0, 0, 1, reward=0.5)
+    m.record(1, 2, m.goal)  # 1 on arrival at the goal
+    m.record(m.goal, 1, 2)  # began at the goal: not recorded
+    m.observe_reward(3, 0.25)  # a watched reward enters only the reward model
+    np.testing.assert_allclose(m.reward_model, [0, 0.25, 0, 0.25, 1.0])  # means by hand
+    assert m.stats()["transitions"] == 3 and m.stats()["pairs"] == 2
+    np.testing.assert_array_equal(m.tried(0), [True, False, False])
+    with pytest.raises(ValueError):
+        m.record(0, 3, 1)
+    with pytest.raises(ValueError):
+        LEARNER_KINDS.get(kind)("b", (1,), Quantizer([0], [4], [4]), 3, gamma=1.5)
+    with pytest.raises(ValueError):
+        LEARNER_KINDS.get(kind)("b", (0, 1), Quantizer([0], [4], [4]), 3)
+    # greedy over q_values, ties broken by the generator: state 3 was never left, all tie
+    assert np.all(m.q_values(3) == m.q_values(3)[0])
+    assert {m.greedy(3, np.random.default_rng(k)) for k in range(40)} == {0, 1, 2}
+    rng = np.random.default_rng(0)
+    assert abs(np.mean([m.epsilon_greedy(3, 1.0, rng) == 2 for _ in range(3000)]) - 1 / 3) < 0.03
+    m.set_observed([np.array([2, 3, m.goal])])  # V^o of the chain 2 -> 3 -> goal, by hand
+    g, R = m.gamma, m.reward_model
+    v3 = R[m.goal]
+    np.testing.assert_allclose(m.observed_value[[2, 3, m.goal]],
+                               [R[3] + g * v3, v3, 0.0], atol=1e-7)

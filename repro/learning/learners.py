@@ -16,7 +16,6 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from repro.learning import model_free  # noqa: F401 - registers q_learning and dyna_q
 from repro.learning.module import BehaviorModule
 from repro.learning.observation import ObservationHistory, observe_trajectory_rewards
 from repro.learning.recognizers import Recognition
