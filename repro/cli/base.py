@@ -83,42 +83,59 @@ def main() -> None:
 
 
 class Registered(click.ParamType):
-    """A name registered in one of repro's registries; the choices are read from the registry
-    when the value is parsed (so a world or method registered later is accepted too)."""
+    """A name registered in one of repro's registries (``repro.registry``); the choices are
+    read from the registry when the value is parsed (so a world or method registered later is
+    accepted too). ``registry`` returns the registry, imported only when asked for."""
 
-    def __init__(self, metavar: str, names):
-        self.name, self._names = metavar, names
+    def __init__(self, metavar: str, registry):
+        self.name, self._registry = metavar, registry
 
     def convert(self, value, param, ctx):
-        known = self._names()
+        known = self._registry().names()
         if value not in known:
             self.fail(f"unknown {self.name.lower()} {value!r} (known: {', '.join(known)})",
                       param, ctx)
         return value
 
+    def rows(self) -> list[tuple[str, str]]:
+        """(name, help) of every member, from the registry's ``help_text``."""
+        return [tuple(line.split(": ", 1)) for line in self._registry().help_text().splitlines()]
+
+
+class ListsChoices(click.Command):
+    """A command whose --help ends with the members of every registry its arguments and
+    options choose from, each with its line of help (``Registry.help_text``)."""
+
+    def format_epilog(self, ctx, formatter):
+        for param in self.get_params(ctx):
+            if isinstance(param.type, Registered):
+                with formatter.section(f"{param.type.name} is one of"):
+                    formatter.write_dl(param.type.rows())
+        super().format_epilog(ctx, formatter)
+
 
 def registered_worlds():
-    from repro.worlds import world_names
+    from repro.worlds import WORLDS
 
-    return world_names()
+    return WORLDS
 
 
-def recognizer_names():
+def recognizers():
     from repro.learning.recognizers import RECOGNIZERS
 
-    return RECOGNIZERS.names()
+    return RECOGNIZERS
 
 
-def value_reading_names():
+def value_readings():
     from repro.learning.recognizers import VALUE_READINGS
 
-    return VALUE_READINGS.names()
+    return VALUE_READINGS
 
 
-def answer_rule_names():
+def answer_rules():
     from repro.learning.answers import ANSWERS
 
-    return ANSWERS.names()
+    return ANSWERS
 
 
 def load_cli_protocol(protocol_path: str, overrides: tuple[str, ...], seeds=None, episodes=None):

@@ -8,19 +8,20 @@ from pathlib import Path
 import click
 
 from repro.cli.base import (
+    ListsChoices,
     Registered,
-    answer_rule_names,
+    answer_rules,
     check_output_file,
     main,
-    recognizer_names,
+    recognizers,
     registered_worlds,
     user_errors,
-    value_reading_names,
+    value_readings,
 )
 from repro.errors import ReproError
 
 
-@main.command()
+@main.command(cls=ListsChoices)
 @click.argument("world", type=Registered("WORLD", registered_worlds))
 @click.argument("behavior")
 @click.option("--out", type=click.Path(dir_okay=False), default=None,
@@ -78,21 +79,19 @@ def demonstrate(world, behavior, out, seed, gif, models, as_json, overrides):
                    f"placements; demonstrations in {out}" + (f", GIF in {gif}" if gif else ""))
 
 
-@main.command()
+@main.command(cls=ListsChoices)
 @click.argument("models", type=click.Path(dir_okay=False))
 @click.argument("demos", type=click.Path(dir_okay=False))
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object per demonstration.")
-@click.option("--method", type=Registered("METHOD", recognizer_names), default=None,
-              help="Recognizer: value_rise (the paper's rise of value) or inverse_planning "
-              "(which module's greedy moves the observed ones match); see docs/method.md "
-              "[default: the one the models were trained with].")
-@click.option("--value", type=Registered("READING", value_reading_names), default=None,
-              help="Value a module reads at the demonstrator's state (binned or "
-              "interpolated) [default: the models' own].")
-@click.option("--answer", type=Registered("RULE", answer_rule_names), default=None,
-              help="Rule that names one behavior per demonstration (rewarded: of the "
-              "behaviors recognized, the one whose goal was seen reached last; period_rate; "
-              "final) [default: the models' own, else rewarded].")
+@click.option("--method", type=Registered("METHOD", recognizers), default=None,
+              help="Recognizer, one of those listed below (see docs/method.md) [default: the "
+              "one the models were trained with].")
+@click.option("--value", type=Registered("READING", value_readings), default=None,
+              help="Value a module reads at the demonstrator's state, one of those listed "
+              "below [default: the models' own].")
+@click.option("--answer", type=Registered("RULE", answer_rules), default=None,
+              help="Rule that names one behavior per demonstration, one of those listed below "
+              "[default: the models' own, else rewarded].")
 @click.option("--gif", type=click.Path(dir_okay=False), default=None,
               help="Also draw the first demonstration with its recognition as an animated GIF.")
 @user_errors
@@ -142,7 +141,7 @@ def recognize(models, demos, as_json, method, value, answer, gif):
         click.echo(f"GIF of the first demonstration in {gif}")
 
 
-@main.command()
+@main.command(cls=ListsChoices)
 @click.argument("world", type=Registered("WORLD", registered_worlds))
 @click.option("--models", type=click.Path(dir_okay=False), default=None,
               help="Trained modules (models/<condition>-seed<k>.npz of a run): show live "

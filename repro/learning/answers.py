@@ -28,7 +28,7 @@ from __future__ import annotations
 import numpy as np
 
 from repro.learning.recognition import period_rate
-from repro.learning.registry import Registry
+from repro.registry import Registry
 
 ANSWERS = Registry("recognition.answer")
 
@@ -50,7 +50,7 @@ def _argmax_all(scores: dict[int, float]) -> tuple[int, ...]:
     return tuple(sorted(i for i, v in scores.items() if v == best))
 
 
-@ANSWERS.register("period_rate", "the behavior with the highest period rate (share of steps "
+@ANSWERS.register("period_rate", help="the behavior with the highest period rate (share of steps "
                   "with g above the threshold); none when no g ever is")
 def by_period_rate(g: np.ndarray, goals: np.ndarray, threshold: float) -> tuple[int, ...]:
     """Args: ``g`` (M, T) reliabilities; ``goals`` (T, M) the observed goal flags (unused);
@@ -59,7 +59,7 @@ def by_period_rate(g: np.ndarray, goals: np.ndarray, threshold: float) -> tuple[
     return _argmax_all({i: r for i, r in rates.items() if r > 0.0})
 
 
-@ANSWERS.register("final", "the behavior of the set at the demonstration's last step with "
+@ANSWERS.register("final", help="the behavior of the set at the demonstration's last step with "
                   "the highest reliability there")
 def by_final(g: np.ndarray, goals: np.ndarray, threshold: float) -> tuple[int, ...]:
     """Args as for ``by_period_rate``."""
@@ -70,7 +70,7 @@ def by_final(g: np.ndarray, goals: np.ndarray, threshold: float) -> tuple[int, .
     return _argmax_all({i: float(last[i]) for i in np.flatnonzero(last > threshold)})
 
 
-@ANSWERS.register("rewarded", "of the behaviors in the set at some step, the one whose goal "
+@ANSWERS.register("rewarded", help="of the behaviors in the set at some step, the one whose goal "
                   "the demonstrator was seen to reach last; else the highest period rate")
 def by_reward(g: np.ndarray, goals: np.ndarray, threshold: float) -> tuple[int, ...]:
     """Args as for ``by_period_rate``; ``goals[t, i]`` is module i's goal predicate on what the
