@@ -13,6 +13,11 @@ TIE_TOL = 1e-12
 # compare exactly (0.5 + 0.1 + 0.1 == 0.7).
 RELIABILITY_DECIMALS = 12
 
+# The reliability above which a behavior counts as recognized (recognition.threshold), and the
+# default recognition period rate at which a watched trajectory is attributed to a module
+# (observation.attribution_cutoff). Every default of either is this one number.
+RECOGNITION_THRESHOLD = 0.7
+
 METRICS = ("success_rate", "recognition_performance", "recognition_period_rate")
 
 # metrics.csv: one row per trial, evaluation point and behavior.

@@ -36,6 +36,7 @@ from repro.analysis.stats import (
     summarize,
 )
 from repro.analysis.tables import METRIC_LABELS, behaviors_of
+from repro.schema import RECOGNITION_THRESHOLD
 
 HOLDS, FAILS, UNSURE = "holds", "does not hold", "inconclusive"
 AXES = ("episode", "own_episodes")
@@ -364,7 +365,7 @@ def _contrast_rows(claim, rows, metric, red, blue, treatment, control) -> list[d
 
 def claims_table(rows: Sequence[dict], world: str, traces: Sequence[dict] | None = None,
                  treatment: str = "observation", control: str = "self",
-                 threshold: float = 0.7) -> list[dict]:
+                 threshold: float = RECOGNITION_THRESHOLD) -> list[dict]:
     """The claims C1-C6 (results/README.md) that concern ``world``, measured on metric rows.
 
     rows: rows of ``metrics.csv``; traces: rows of ``traces.csv`` (for C4; optional).

@@ -21,6 +21,7 @@ from repro.learning.module import BehaviorModule
 from repro.learning.observation import ObservationHistory, observe_trajectory_rewards
 from repro.learning.recognizers import Recognition
 from repro.learning.registry import Registry
+from repro.schema import RECOGNITION_THRESHOLD
 
 LEARNER_KINDS = Registry("learner.kind")
 
@@ -74,8 +75,9 @@ class Learner:
         collapse_repeats: passed to ``set_observed``.
     """
 
-    def __init__(self, modules: Sequence, rule, recognition: Recognition, cutoff: float = 0.7,
-                 plan_every: str = "episode", collapse_repeats: bool = False):
+    def __init__(self, modules: Sequence, rule, recognition: Recognition,
+                 cutoff: float = RECOGNITION_THRESHOLD, plan_every: str = "episode",
+                 collapse_repeats: bool = False):
         self.modules = list(modules)
         self.rule = rule
         self.recognition = recognition

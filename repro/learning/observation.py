@@ -19,6 +19,7 @@ from repro.learning.backups import ImplicitImitationBackup
 from repro.learning.module import BehaviorModule
 from repro.learning.recognizers import Recognition, ValueRise, binned
 from repro.learning.registry import Registry
+from repro.schema import RECOGNITION_THRESHOLD
 
 OBSERVATION_RULES = Registry("learner.observation_rule")
 
@@ -83,7 +84,7 @@ class ObservationHistory:
         modules: list[BehaviorModule],
         beta: float = 0.1,
         g0: float = 0.5,
-        threshold: float = 0.7,
+        threshold: float = RECOGNITION_THRESHOLD,
         collapse_repeats: bool = False,
     ) -> list[list[int]]:
         """The paper's attribution with the paper's recognizer (``PaperRule``), then each

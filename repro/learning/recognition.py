@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from repro.schema import RELIABILITY_DECIMALS, TIE_TOL
+from repro.schema import RECOGNITION_THRESHOLD, RELIABILITY_DECIMALS, TIE_TOL
 
 
 def reliability(values, beta: float = 0.1, g0: float = 0.5) -> np.ndarray:
@@ -41,7 +41,7 @@ def reliability(values, beta: float = 0.1, g0: float = 0.5) -> np.ndarray:
     return g
 
 
-def period_rate(g, threshold: float = 0.7) -> float:
+def period_rate(g, threshold: float = RECOGNITION_THRESHOLD) -> float:
     """Fraction of the steps t = 1 .. T-1 with ``g[t] > threshold`` (strictly); 0.0 if T < 2.
 
     Args:

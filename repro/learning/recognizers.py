@@ -19,6 +19,7 @@ from repro.learning import values
 from repro.learning.inverse_planning import InversePlanning
 from repro.learning.recognition import ValueRise, period_rate, time_above
 from repro.learning.registry import Registry
+from repro.schema import RECOGNITION_THRESHOLD
 
 VALUE_READINGS = Registry("recognition.value")
 RECOGNIZERS = Registry("recognition.method")
@@ -55,7 +56,7 @@ class Recognition:
 
     recognizer: object
     reading: Callable = binned
-    threshold: float = 0.7
+    threshold: float = RECOGNITION_THRESHOLD
 
     def trace(self, modules: Sequence, state_vars: np.ndarray, goals: np.ndarray) -> Trace:
         """Read one demonstration.

@@ -33,6 +33,7 @@ from pydantic import (
 )
 
 from repro.errors import ReproError
+from repro.schema import RECOGNITION_THRESHOLD
 
 MAX_BYTES = 1 << 20  # a protocol is a page of settings; anything larger is a mistake
 MAX_DEPTH = 12
@@ -172,7 +173,7 @@ class RecognitionSpec(_Model):
         "interpolated between bin centres, or of its bin (binned)")
     beta: float = Field(0.1, gt=0, le=1, description="step of the reliability g (value_rise)")
     g0: float = Field(0.5, ge=0, le=1, description="g at the first step (value_rise)")
-    threshold: float = Field(0.7, ge=0, le=1,
+    threshold: float = Field(RECOGNITION_THRESHOLD, ge=0, le=1,
                              description="a behavior is recognized while g is above this")
     inverse_planning: InversePlanningSpec = Field(default_factory=InversePlanningSpec)
 
@@ -199,8 +200,9 @@ class ObservationSpec(_Model):
     demonstrations_sha256: str | None = Field(
         None, description="content hash of the demonstration file, filled in when loaded")
     attribution_cutoff: float = Field(
-        0.7, ge=0, le=1, description="a watched trajectory teaches a module that did not see "
-        "its goal reached when the module's recognition period rate on it is at least this")
+        RECOGNITION_THRESHOLD, ge=0, le=1, description="a watched trajectory teaches a module "
+        "that did not see its goal reached when the module's recognition period rate on it "
+        "is at least this")
 
 
 class EvaluationSpec(_Model):
