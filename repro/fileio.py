@@ -37,7 +37,10 @@ def atomic_write_bytes(path: str | os.PathLike, data: bytes) -> Path:
     except OSError as exc:
         raise ReproError(f"cannot write {path.name} ({exc.strerror})", str(path.parent)) from None
     finally:
-        with contextlib.suppress(FileNotFoundError):
+        # Nothing to clean up when the temporary was never made; and a cleanup that fails
+        # (a read-only file system answers EROFS even for a missing file) must not replace
+        # the one-line error above with its own.
+        with contextlib.suppress(OSError):
             tmp.unlink()
     return path
 
