@@ -66,9 +66,12 @@ def test_plot_all_needs_metrics(tmp_path):
         plot_all(tmp_path)
 
 
-def test_world_name_forms(tmp_path):
-    (tmp_path / "protocol.yaml").write_text("world: tabletop\n")
+def test_world_name_through_the_protocol_loader(tmp_path):
+    (tmp_path / "protocol.yaml").write_text("world: {name: tabletop}\n")
     assert world_name(tmp_path) == "tabletop"
+    (tmp_path / "protocol.yaml").write_text("world: tabletop\n")  # not a protocol's form
+    with pytest.raises(ReproError, match="protocol.yaml:1: world"):
+        world_name(tmp_path)
     (tmp_path / "protocol.yaml").write_text("world: [unclosed\n")
     with pytest.raises(ReproError) as error:
         world_name(tmp_path)

@@ -250,7 +250,13 @@ def test_report_on_one_seed_is_inconclusive_everywhere(tmp_path):
                 rows.append(f"{cond},0,{ep},{ep},{b},{rate * frac},{rate * frac},"
                             f"{rate * frac}\n")
     (tmp_path / "metrics.csv").write_text("".join(rows))
-    (tmp_path / "protocol.yaml").write_text("name: t\nworld: {name: soccer}\n")
+    # The protocol these rows are of: two behaviors, one seed, evaluations at 0, 10 and 20.
+    (tmp_path / "protocol.yaml").write_text(
+        "name: t\nworld: {name: soccer}\nbehaviors: [approach_ball, pass]\nseeds: 1\n"
+        "episodes: 20\nconditions: {self: [{learn: 10}], observation: [{learn: 10}]}\n")
+    (tmp_path / "traces.csv").write_text(
+        "condition,seed,episode,demo_behavior,module,step,t,value,reliability\n"
+        "self,0,20,pass,pass,0,0.0,0.1,0.5\nobservation,0,20,pass,pass,0,0.0,0.2,0.5\n")
     result = run_cli("report", tmp_path)
     assert result.exit_code == 0, result.output
     verdict_rows = [r for r in result.output.splitlines() if r.startswith("| ") and

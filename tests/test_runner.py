@@ -90,9 +90,10 @@ def test_models_reload_and_recognize(run_dir, tmp_path):
 
 
 def test_plot_redraws_from_the_csvs_alone(run_dir, tmp_path):
+    """The tables and the resolved protocol they are checked against; no trial, no model."""
     copy = tmp_path / "copy"
     copy.mkdir()
-    for name in ("metrics.csv", "traces.csv"):
+    for name in ("metrics.csv", "traces.csv", "protocol.yaml"):
         shutil.copy(run_dir / name, copy / name)
     result = invoke("plot", copy)
     assert result.exit_code == 0, result.output

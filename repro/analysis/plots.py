@@ -38,6 +38,7 @@ from repro.analysis.tables import (
 )
 from repro.errors import ReproError
 from repro.fileio import atomic_write_bytes
+from repro.schema import RECOGNITION_THRESHOLD
 
 #: rcParams on top of matplotlib's defaults for every figure :func:`plot_all` writes.
 STYLE = {
@@ -160,7 +161,7 @@ def plot_metric(rows: Sequence[dict], metric: str, x: str = "episode", ax=None,
 
 def plot_traces(trace_rows: Sequence[dict], demo_behavior: str, ax=None,
                 condition: str | None = None, seed: int | None = None,
-                threshold: float = 0.7, world: str | None = None) -> list:
+                threshold: float = RECOGNITION_THRESHOLD, world: str | None = None) -> list:
     """Value V' and reliability g of every module during one demonstration (paper Fig. 7).
 
     trace_rows: rows of ``traces.csv``. One demonstration is drawn: of ``demo_behavior``, in
@@ -224,25 +225,20 @@ def save_png_pdf(fig: Figure, stem: Path) -> list[Path]:
     return paths
 
 
-def plot_all(results_dir: str | os.PathLike) -> list[Path]:
-    """Redraw every figure of a results directory from its CSVs into ``results_dir/figures/``.
-
-    Reads ``metrics.csv`` (required) and ``traces.csv`` (optional). Writes, each as PNG and PDF:
-    ``<metric>`` and ``<metric>_own`` (against own learning episodes) for the three measures, and
-    ``trace_<behavior>`` for every demonstrated behavior in the traces. Returns the paths written.
-    Raises ``ReproError`` for a missing or malformed ``metrics.csv``.
-    """
-    results_dir = Path(results_dir)
-    metrics_path = results_dir / "metrics.csv"
-    if not metrics_path.is_file():
-        raise ReproError("no metrics.csv in the results directory", where=str(results_dir))
-    summary = summary_rows(read_metrics(metrics_path))
-    traces_path = results_dir / "traces.csv"
-    traces = read_traces(traces_path) if traces_path.is_file() else []
-    world = world_name(results_dir)
-    threshold = recognition_threshold(results_dir)
-    out = results_dir / "figures"
-    out.mkdir(parents=True, exist_ok=True)
+def draw_all(figures: str | os.PathLike, metric_rows: Sequence[dict],
+             trace_rows: Sequence[dict] = (), world: str | None = None,
+             threshold: float = RECOGNITION_THRESHOLD) -> list[Path]:
+    """Every figure of one run's rows into the folder ``figures``, each as PNG and PDF:
+    ``<metric>`` and ``<metric>_own`` (against own learning episodes) for the three measures,
+    and ``trace_<behavior>`` for every demonstrated behavior in ``trace_rows``. Returns the
+    paths written; ``ReproError`` naming the folder when it cannot be made or written."""
+    out = Path(figures)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise ReproError(f"cannot create the figures folder ({exc.strerror})",
+                         where=str(out)) from None
+    summary = summary_rows(metric_rows)
     paths: list[Path] = []
     with matplotlib.style.context(["default", STYLE]):
         for metric in METRICS:
@@ -250,10 +246,26 @@ def plot_all(results_dir: str | os.PathLike) -> list[Path]:
                 axes = plot_metric(summary, metric, x=x, world=world)
                 if axes:
                     paths += save_png_pdf(axes[0].figure, out / f"{metric}{suffix}")
-        for behavior in dict.fromkeys(r["demo_behavior"] for r in traces):
-            axes = plot_traces(traces, behavior, threshold=threshold, world=world)
+        for behavior in dict.fromkeys(r["demo_behavior"] for r in trace_rows):
+            axes = plot_traces(trace_rows, behavior, threshold=threshold, world=world)
             paths += save_png_pdf(axes[0].figure, out / f"trace_{behavior}")
     return paths
+
+
+def plot_all(results_dir: str | os.PathLike) -> list[Path]:
+    """Redraw every figure of a results directory from its CSVs into ``results_dir/figures/``
+    (see :func:`draw_all`), as tables alone: ``metrics.csv`` required, ``traces.csv`` and
+    ``protocol.yaml`` (world and threshold) used when present. ``repro plot`` checks the
+    directory against its protocol first (``repro.pipeline.integrity.read_results``).
+    Raises ``ReproError`` for a missing or malformed ``metrics.csv``."""
+    results_dir = Path(results_dir)
+    metrics_path = results_dir / "metrics.csv"
+    if not metrics_path.is_file():
+        raise ReproError("no metrics.csv in the results directory", where=str(results_dir))
+    traces_path = results_dir / "traces.csv"
+    traces = read_traces(traces_path) if traces_path.is_file() else []
+    return draw_all(results_dir / "figures", read_metrics(metrics_path), traces,
+                    world=world_name(results_dir), threshold=recognition_threshold(results_dir))
 
 
 def plot_baselines(out: str | os.PathLike, variants: Sequence[str], methods: Sequence[str],

@@ -26,12 +26,17 @@ from collections.abc import Iterable, Sequence
 from pathlib import Path
 
 import numpy as np
-import yaml
 
 from repro.analysis.stats import rng_for, summarize
 from repro.errors import ReproError
 from repro.fileio import atomic_write_text
-from repro.schema import METRIC_COLUMNS, METRICS, SUMMARY_COLUMNS, TRACE_COLUMNS
+from repro.schema import (
+    METRIC_COLUMNS,
+    METRICS,
+    RECOGNITION_THRESHOLD,
+    SUMMARY_COLUMNS,
+    TRACE_COLUMNS,
+)
 
 #: Human names of the measures, with units, for tables and axis labels.
 METRIC_LABELS = {
@@ -56,8 +61,10 @@ def _parse_int(text: str) -> int:
         return int(x)
 
 
-def _read_table(path, columns: Sequence[str], types: dict, key: Sequence[str]) -> list[dict]:
+def _read_table(path, columns: Sequence[str], types: dict, key: Sequence[str],
+                lines: list[int] | None = None) -> list[dict]:
     """Rows of a CSV whose header starts with ``columns`` (more columns may follow, kept as text).
+    ``lines``, when given, receives each row's line number in the file.
 
     Raises ``ReproError(where="PATH:LINE")`` on a missing file, a wrong header, a short row, a
     value that is not a number where one is needed, or two rows with the same ``key`` fields.
@@ -66,7 +73,7 @@ def _read_table(path, columns: Sequence[str], types: dict, key: Sequence[str]) -
     try:
         handle = open(path, newline="", encoding="utf-8-sig")  # a spreadsheet BOM is fine
     except OSError as error:
-        raise ReproError(f"cannot read: {error.strerror or error}", where=str(path)) from None
+        raise ReproError(f"cannot read ({error.strerror or error})", where=str(path)) from None
     rows: list[dict] = []
     seen: dict[tuple, int] = {}
     with handle:
@@ -114,20 +121,25 @@ def _read_table(path, columns: Sequence[str], types: dict, key: Sequence[str]) -
                     )
                 seen[ident] = line
                 rows.append(row)
+                if lines is not None:
+                    lines.append(line)
         except csv.Error as error:
             raise ReproError(f"malformed CSV: {error}", where=f"{path}:{reader.line_num}") from None
         except UnicodeDecodeError:
             raise ReproError("not UTF-8 text", where=str(path)) from None
+        except OSError as error:  # a read fault mid-file (EIO, a file on a vanished mount)
+            raise ReproError(f"cannot read ({error.strerror or error})", where=str(path)) from None
     return rows
 
 
-def read_metrics(path: str | os.PathLike) -> list[dict]:
-    """The rows of a ``metrics.csv``, typed (seed, episode, own_episodes int; measures float).
+def read_metrics(path: str | os.PathLike, lines: list[int] | None = None) -> list[dict]:
+    """The rows of a ``metrics.csv``, typed (seed, episode, own_episodes int; measures float);
+    ``lines``, when given, receives each row's line number.
 
     Raises ``ReproError(message, where="PATH:LINE")`` on a malformed file.
     """
     return _read_table(path, METRIC_COLUMNS, _METRICS_TYPES,
-                       key=("condition", "seed", "episode", "behavior"))
+                       key=("condition", "seed", "episode", "behavior"), lines=lines)
 
 
 def read_traces(path: str | os.PathLike) -> list[dict]:
@@ -260,31 +272,26 @@ def summary_markdown(rows: Sequence[dict], episodes: Sequence[int] | None = None
     return "\n".join(lines) + "\n"
 
 
-def world_name(results_dir: str | os.PathLike) -> str | None:
-    """The world named by ``results_dir/protocol.yaml`` (``world: NAME`` or ``world: {name:
-    NAME}``), or None when there is no protocol file or it names none."""
+def results_protocol(results_dir: str | os.PathLike):
+    """The resolved protocol of ``results_dir/protocol.yaml`` through the pipeline's loader (the
+    one reader of protocols), or None when the directory has none. ``ReproError`` naming the
+    file and line when it does not load."""
+    from repro.pipeline.protocol import load_protocol
+
     path = Path(results_dir) / "protocol.yaml"
     if not path.is_file():
         return None
-    try:
-        data = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except yaml.YAMLError as error:
-        mark = getattr(error, "problem_mark", None)
-        where = f"{path}:{mark.line + 1}" if mark is not None else str(path)
-        raise ReproError(f"not valid YAML: {getattr(error, 'problem', error)}",
-                         where=where) from None
-    world = data.get("world") if isinstance(data, dict) else None
-    if isinstance(world, dict):
-        world = world.get("name")
-    return str(world) if world else None
+    return load_protocol(path)
 
 
-def recognition_threshold(results_dir: str | os.PathLike, default: float = 0.7) -> float:
-    """``recognition.threshold`` of ``results_dir/protocol.yaml`` if set there, else ``default``."""
-    path = Path(results_dir) / "protocol.yaml"
-    try:
-        data = yaml.safe_load(path.read_text(encoding="utf-8"))
-        value = float(data["recognition"]["threshold"])
-    except (OSError, yaml.YAMLError, KeyError, TypeError, ValueError):
-        return default
-    return value
+def world_name(results_dir: str | os.PathLike) -> str | None:
+    """The world of ``results_dir/protocol.yaml``, or None when there is no protocol file."""
+    protocol = results_protocol(results_dir)
+    return protocol.world.name if protocol is not None else None
+
+
+def recognition_threshold(results_dir: str | os.PathLike,
+                          default: float = RECOGNITION_THRESHOLD) -> float:
+    """``recognition.threshold`` of ``results_dir/protocol.yaml``; ``default`` without one."""
+    protocol = results_protocol(results_dir)
+    return protocol.recognition.threshold if protocol is not None else default

@@ -23,7 +23,7 @@ from pathlib import Path
 
 from repro import fileio as storage
 from repro.errors import Interrupted, ReproError, StopSignal, Terminated
-from repro.pipeline import executors
+from repro.pipeline import executors, integrity
 from repro.pipeline.protocol import Protocol
 from repro.pipeline.trial import TrialResult, evaluation_points
 from repro.schema import METRIC_COLUMNS, TRACE_COLUMNS, recognizer_columns
@@ -55,7 +55,12 @@ def trial_keys(protocol: Protocol) -> list[TrialKey]:
 
 class ResultsDir:
     """One results directory, held by one writer at a time (an flock, so a lock left by a
-    killed run never blocks the next one: the kernel drops it with the process)."""
+    killed run never blocks the next one: the kernel drops it with the process).
+
+    What the directory holds is trusted only after :mod:`repro.pipeline.integrity` checked it:
+    its protocol is read from its own trial files (``identity.json`` is the fallback when it
+    has none), a damaged trial or model is recomputed (and the user told), a foreign one is
+    refused naming it."""
 
     def __init__(self, path: Path):
         self.path = Path(path)
@@ -64,62 +69,147 @@ class ResultsDir:
         self.figures = self.path / "figures"
         self._lock_fd: int | None = None
 
-    def open(self, protocol: Protocol, force: bool) -> None:
-        if self.path.exists() and not self.path.is_dir():
-            raise ReproError("exists and is not a directory; choose another --out",
-                             str(self.path))
+    def open(self, protocol: Protocol, force: bool, keys: Sequence[TrialKey] = (),
+             notice=None) -> list[TrialKey]:
+        """Claim the directory for ``protocol`` and return the ``keys`` still to run (missing,
+        damaged, or with ``force`` foreign); ``notice(line)`` hears of every trial recomputed
+        because its files were damaged. ``ReproError`` before anything is written when the
+        place cannot hold this run."""
+        notice = notice or _stderr_notice
+        self._check_place()
         try:
             for d in (self.path, self.trials, self.models, self.figures):
                 d.mkdir(parents=True, exist_ok=True)
         except OSError as exc:
             raise ReproError(f"cannot create results directory ({exc.strerror})",
-                             str(self.path)) from None
+                             str(exc.filename or self.path)) from None
         for d in (self.path, self.trials, self.models, self.figures):
+            if not d.is_dir():
+                raise ReproError("exists and is not a directory; a run writes a folder here",
+                                 str(d))
             if not os.access(d, os.W_OK | os.X_OK):
                 raise ReproError("cannot write here (permission denied); choose another --out",
                                  str(d))
         self._lock()
         try:
             self._claim(protocol, force)
+            todo = self._survey(protocol, keys, force, notice)
+            storage.write_json(self.path / "identity.json",
+                               {"identity": protocol.identity(), "name": protocol.name})
+            storage.atomic_write_text(self.path / "protocol.yaml", protocol.to_yaml())
         except BaseException:
             self.close()
             raise
+        return todo
+
+    def _check_place(self) -> None:
+        """The path names a directory or nothing, through no dangling or looping symlink, and
+        lies neither inside another run's directory nor around one."""
+        try:
+            os.stat(self.path)
+        except FileNotFoundError:
+            if os.path.islink(self.path):
+                raise ReproError("a symbolic link to nothing (dangling); choose another --out",
+                                 str(self.path)) from None
+        except OSError as exc:
+            raise integrity.os_error(exc, self.path, "cannot use as results directory") from None
+        if self.path.exists() and not self.path.is_dir():
+            raise ReproError("exists and is not a directory; choose another --out",
+                             str(self.path))
+        try:
+            other = integrity.nested_run(self.path)
+        except OSError as exc:
+            raise integrity.os_error(exc, self.path, "cannot use as results directory") from None
+        if other is not None:
+            inside = other in self.path.resolve().parents
+            raise ReproError(
+                f"lies inside the results directory {other} of another run; choose an --out "
+                "outside it" if inside else
+                f"holds the results directory {other} of another run, whose files a run here "
+                "would mix with or remove; move it out or choose another --out",
+                str(self.path))
+
+    def _recorded_identity(self) -> tuple[str | None, str]:
+        """(identity named by identity.json, or None; what is wrong with the file if so)."""
+        path = self.path / "identity.json"
+        try:
+            identity = json.loads(path.read_bytes())["identity"]
+        except FileNotFoundError:
+            return None, "missing"
+        except (OSError, ValueError, KeyError, TypeError):
+            return None, "unreadable"
+        if not isinstance(identity, str):
+            return None, "unreadable"
+        return identity, ""
 
     def _claim(self, protocol: Protocol, force: bool) -> None:
+        """Whose directory this is, by its trial files first (each names its protocol), by
+        identity.json where there is none; another protocol's is refused without ``force``."""
         for d in (self.path, self.trials, self.models, self.figures):
             storage.remove_stale_temporaries(d)
-        existing = self.path / "identity.json"
-        if existing.exists():
-            try:
-                old = json.loads(existing.read_text())["identity"]
-            except (OSError, ValueError, KeyError, TypeError):
-                old = None
-            finished = any(self.trials.glob("*.json"))
-            # A directory without one finished trial (a run that crashed at once) holds
-            # nothing to lose, so the corrected protocol may claim it without --force.
-            if old != protocol.identity() and finished and not force:
+        identity = protocol.identity()
+        recorded, fault = self._recorded_identity()
+        found = integrity.trial_identities(self.trials)
+        foreign = {i: p for i, p in found.items() if i != identity}
+        if found and identity not in found:
+            # Every trial here is another protocol's: the directory is that protocol's.
+            if not force:
                 raise ReproError(
-                    "holds the results of a different protocol; choose another --out or "
-                    "pass --force to replace them", str(self.path))
-            if old != protocol.identity():
-                self._remove_outputs()
-        storage.write_json(existing, {"identity": protocol.identity(), "name": protocol.name})
-        storage.atomic_write_text(self.path / "protocol.yaml", protocol.to_yaml())
+                    "holds the results of a different protocol (e.g. "
+                    f"{next(iter(foreign.values())).name}); choose another --out or pass "
+                    "--force to replace them", str(self.path))
+            self._remove_outputs()
+        elif foreign:
+            # Some trials are this protocol's, some another's: _survey names the foreign ones.
+            pass
+        elif not found and (recorded not in (None, identity) or fault == "unreadable"):
+            # Another protocol claimed the directory but finished no trial: nothing to lose.
+            self._remove_outputs()
+
+    def _survey(self, protocol: Protocol, keys: Sequence[TrialKey], force: bool,
+                notice) -> list[TrialKey]:
+        todo = []
+        for key in keys:
+            trial, model = self.trial_file(key), self.model_file(key)
+            if not trial.exists():
+                todo.append(key)  # unfinished (a model without its trial file is one too)
+                continue
+            try:
+                integrity.load_trial(trial, protocol, key.condition, key.seed)
+                try:
+                    integrity.check_model(model, protocol)
+                except integrity.Damaged as exc:
+                    raise integrity.Damaged(f"{model}: {exc}") from None
+            except integrity.Damaged as exc:
+                where = str(exc) if str(exc).startswith(str(model)) else f"{trial}: {exc}"
+                notice(f"{where}; damaged, so trial {key.stem} is computed again")
+                todo.append(key)
+            except ReproError as exc:
+                if not force:
+                    raise
+                notice(f"{exc}; replaced (--force)")
+                todo.append(key)
+        return todo
 
     def _remove_outputs(self) -> None:
-        """Everything the old protocol wrote here: trials, models, figures, tables, reports;
-        nothing of it may stand beside the new protocol's results."""
+        """What the replaced run wrote here, and only that: its trial and model files, its
+        figures, its tables and reports."""
+        patterns = ((self.trials, ".json"), (self.models, ".npz"))
         try:
-            for d in (self.trials, self.models, self.figures):
+            for d, suffix in patterns:
                 for p in d.iterdir():
-                    if p.is_file() or p.is_symlink():
+                    if p.suffix == suffix and integrity.TRIAL_STEM.match(p.stem) and (
+                            p.is_file() or p.is_symlink()):
                         p.unlink()
+            for p in self.figures.iterdir():
+                if p.suffix in (".png", ".pdf") and (p.is_file() or p.is_symlink()):
+                    p.unlink()
             for name in OUTPUT_FILES:
                 with contextlib.suppress(FileNotFoundError):
                     (self.path / name).unlink()
         except OSError as exc:
             raise ReproError(f"cannot remove the old results ({exc.strerror})",
-                             str(self.path)) from None
+                             str(exc.filename or self.path)) from None
 
     def _lock(self) -> None:
         try:
@@ -133,9 +223,15 @@ class ResultsDir:
             os.close(fd)
             raise ReproError("another repro run is writing this directory; wait for it to "
                              "finish or choose another --out", str(self.path)) from None
-        os.ftruncate(fd, 0)
-        os.write(fd, f"{os.getpid()}\n".encode())
         self._lock_fd = fd
+        try:
+            # The pid is for a person looking; the flock is the lock.
+            os.ftruncate(fd, 0)
+            os.write(fd, f"{os.getpid()}\n".encode())
+        except OSError as exc:
+            self.close()
+            raise ReproError(f"cannot write here ({exc.strerror}); choose another --out",
+                             str(self.path / ".lock")) from None
 
     def close(self) -> None:
         if self._lock_fd is not None:
@@ -146,18 +242,12 @@ class ResultsDir:
     def trial_file(self, key: TrialKey) -> Path:
         return self.trials / f"{key.stem}.json"
 
-    def is_done(self, key: TrialKey, identity: str) -> bool:
-        path = self.trial_file(key)
-        if not path.exists() or not (self.models / f"{key.stem}.npz").exists():
-            return False
-        try:
-            return json.loads(path.read_text()).get("identity") == identity
-        except (OSError, ValueError):
-            return False
+    def model_file(self, key: TrialKey) -> Path:
+        return self.models / f"{key.stem}.npz"
 
     def save_trial(self, key: TrialKey, identity: str, result: TrialResult) -> None:
         # The model first, then the trial file: the trial file's presence means both exist.
-        storage.write_npz(self.models / f"{key.stem}.npz", result.models)
+        storage.write_npz(self.model_file(key), result.models)
         storage.write_json(self.trial_file(key), {
             "identity": identity,
             "condition": key.condition,
@@ -167,8 +257,21 @@ class ResultsDir:
             "diagnostics": result.diagnostics,
         })
 
-    def load_trial(self, key: TrialKey) -> dict:
-        return json.loads(self.trial_file(key).read_text())
+    def load_trial(self, key: TrialKey, protocol: Protocol) -> dict:
+        """A finished trial's file, checked; ``ReproError`` naming it if it is not whole."""
+        path = self.trial_file(key)
+        try:
+            return integrity.load_trial(path, protocol, key.condition, key.seed)
+        except integrity.Damaged as exc:
+            raise ReproError(f"{exc} (changed while the run wrote it?); run again to "
+                             "recompute it", str(path)) from None
+
+
+def _stderr_notice(line: str) -> None:
+    """A note to the person running (a damaged file recomputed), on stderr when there is one."""
+    if sys.stderr is not None:
+        with contextlib.suppress(OSError, ValueError):
+            print(f"repro: note: {line}", file=sys.stderr, flush=True)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -267,20 +370,21 @@ def run_protocol(
     plots: bool = True,
     executor: str = "local",
     scheduler: str | None = None,
+    notice=None,
 ) -> Path:
     """Run every trial of ``protocol`` into ``out`` (resuming), then write the tables and
     figures. ``executor`` is ``local`` (a process pool of ``jobs``), ``dask`` (the cluster at
-    ``scheduler``) or ``dask-local`` (a LocalCluster of ``jobs`` workers). Returns ``out``."""
+    ``scheduler``) or ``dask-local`` (a LocalCluster of ``jobs`` workers). ``notice(line)``
+    hears of damaged files recomputed (default: a line on stderr). Returns ``out``."""
     from tqdm import tqdm
 
     started = time.time()
     git = _git_state()  # the code that runs is the code at the start
     results = ResultsDir(out)
-    results.open(protocol, force)
+    keys = trial_keys(protocol)
+    todo = results.open(protocol, force, keys, notice)
     identity = protocol.identity()
     try:
-        keys = trial_keys(protocol)
-        todo = [k for k in keys if not results.is_done(k, identity)]
         per_trial = {c: len(evaluation_points(protocol, c)) for c in protocol.conditions}
         bar = tqdm(total=sum(per_trial[k.condition] for k in todo), unit="eval",
                    desc=f"{protocol.name}: {len(keys) - len(todo)}/{len(keys)} trials done",
@@ -339,31 +443,31 @@ def run_protocol(
     return out
 
 
-def report(results_dir: Path) -> str:
-    """The claims of the paper measured on a results directory, as Markdown, from its CSV
-    files and protocol.yaml alone (``repro report``)."""
-    from repro.analysis import claims, tables
+def report(results) -> str:
+    """The claims of the paper measured on a run's rows, as Markdown (``repro report``).
+    ``results``: an ``integrity.Results``, or a results directory, read and checked once."""
+    from repro.analysis import claims
 
-    path = Path(results_dir)
-    rows = tables.read_metrics(path / "metrics.csv")
-    traces = tables.read_traces(path / "traces.csv") if (path / "traces.csv").exists() else None
-    world = tables.world_name(path) or ""
-    threshold = tables.recognition_threshold(path)
-    table = claims.claims_table(rows, world, traces, threshold=threshold)
-    return claims.claims_markdown(table, title=f"Claims of the paper, measured ({world})")
+    if not isinstance(results, integrity.Results):
+        results = integrity.read_results(results)
+    table = claims.claims_table(results.metrics, results.world, results.traces or None,
+                                threshold=results.threshold)
+    return claims.claims_markdown(table, title=f"Claims of the paper, measured ({results.world})")
 
 
 def aggregate(results: ResultsDir, protocol: Protocol, keys: Sequence[TrialKey],
               plots: bool = True) -> None:
     """metrics.csv, traces.csv, diagnostics.json, summary.csv, summary.md and figures from
-    the trial files, in trial order (so the bytes never depend on completion order)."""
+    the trial files, in trial order (so the bytes never depend on completion order). Data
+    flows one way: every table and figure is made from the rows in memory, none by reading
+    back a file this function wrote."""
     from repro.analysis import plots as plotting
     from repro.analysis import tables
 
     behavior_order = {b: i for i, b in enumerate(protocol.behavior_names())}
     metrics, traces, diagnostics = [], [], {}
     for key in keys:
-        data = results.load_trial(key)
+        data = results.load_trial(key, protocol)
         metrics.extend(sorted(data["metrics"],
                               key=lambda r: (r["episode"], behavior_order[r["behavior"]])))
         traces.extend(data["traces"])
@@ -373,9 +477,13 @@ def aggregate(results: ResultsDir, protocol: Protocol, keys: Sequence[TrialKey],
     storage.atomic_write_text(path / "metrics.csv", storage.csv_text(columns, metrics))
     storage.atomic_write_text(path / "traces.csv", storage.csv_text(TRACE_COLUMNS, traces))
     storage.write_json(path / "diagnostics.json", diagnostics)
-    rows = tables.read_metrics(path / "metrics.csv")
+    rows = [{c: r[c] for c in columns} for r in metrics]
+    trace_rows = [{c: r[c] for c in TRACE_COLUMNS} for r in traces]
+    integrity.check_results(protocol, rows, trace_rows, str(path))
+    run = integrity.Results(protocol, rows, trace_rows)
     tables.write_summary_csv(rows, path / "summary.csv")
     storage.atomic_write_text(path / "summary.md", tables.summary_markdown(rows) + "\n" +
-                              report(path))
+                              report(run))
     if plots:
-        plotting.plot_all(path)
+        plotting.draw_all(results.figures, rows, trace_rows, world=run.world,
+                          threshold=run.threshold)
