@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import json
 import os
@@ -14,24 +15,76 @@ from repro.errors import Interrupted, ReproError
 
 
 def _user_errors(fn):
-    """Turn ``ReproError`` into one line on stderr and exit status 2."""
+    """Turn ``ReproError`` into one line on stderr and exit status 2; so too an OS error no
+    check named (naming its path), and a full or failing standard output. A closed pipe (the
+    reader left, as ``| head`` does) ends the command quietly with status 141, as shells do."""
 
     @functools.wraps(fn)
     def wrapper(*args, **kwargs):
         try:
-            return fn(*args, **kwargs)
+            rv = fn(*args, **kwargs)
+            if sys.stdout is not None:
+                sys.stdout.flush()  # a full disk under `> FILE` shows here, not at exit
+            return rv
         except ReproError as exc:
-            click.echo(f"repro: error: {exc}", err=True)
+            _say(f"repro: error: {exc}")
             if isinstance(exc, Interrupted) and not _in_test_runner():
                 # Finished trials are saved and the workers stopped. A worker stopped while it
                 # sent a result leaves the process pool's reader thread waiting forever for
                 # the rest; the interpreter's exit would join that thread, so leave at once.
-                sys.stdout.flush()
-                sys.stderr.flush()
+                _flush_quietly()
                 os._exit(exc.exit_code)
             sys.exit(exc.exit_code)
+        except BrokenPipeError:
+            _quiet_exit_on_closed_pipe()
+        except OSError as exc:
+            # What no check named: with a path, an OS fault of that file; without, the
+            # output stream (a full disk under `> FILE`, a device error).
+            error = (ReproError(exc.strerror or str(exc), str(exc.filename)) if exc.filename
+                     else ReproError(f"cannot write ({exc.strerror or exc})", "standard output"))
+            _say(f"repro: error: {error}")
+            _discard_stdout()
+            sys.exit(2)
 
     return wrapper
+
+
+def _say(line: str) -> None:
+    """One line on stderr; nowhere when stderr is closed (the exit status still tells)."""
+    if sys.stderr is None:
+        return
+    with contextlib.suppress(OSError, ValueError):
+        click.echo(line, err=True)
+
+
+def _flush_quietly() -> None:
+    for stream in (sys.stdout, sys.stderr):
+        if stream is not None:
+            with contextlib.suppress(OSError, ValueError):
+                stream.flush()
+
+
+def _discard_stdout() -> None:
+    """Point stdout at /dev/null, so the interpreter's own flush at exit finds nothing left
+    to fail on (it would print a second, unasked-for message)."""
+    if sys.stdout is None or _in_test_runner():
+        return
+    with contextlib.suppress(OSError, ValueError):
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+
+
+def _quiet_exit_on_closed_pipe() -> None:
+    _discard_stdout()
+    sys.exit(141)  # 128 + SIGPIPE, what a shell reports for a command whose reader left
+
+
+def _needs_stdout(command: str) -> None:
+    """Refuse to compute what would be printed nowhere (stdout closed, as with ``>&-``)."""
+    if sys.stdout is None:
+        raise ReproError("standard output is closed, so what it prints would be lost; give it "
+                         "a file or a terminal", f"repro {command}")
 
 
 def _in_test_runner() -> bool:
@@ -138,18 +191,6 @@ def _check_output_file(path: str, option: str) -> None:
         raise ReproError(f"{option}: cannot write here (permission denied)", str(p))
 
 
-def _check_metrics_rows(path: Path) -> None:
-    """A results directory whose metrics.csv has rows (not only its header)."""
-    from repro.analysis.tables import read_metrics
-
-    metrics = path / "metrics.csv"
-    if not metrics.is_file():
-        raise ReproError("no metrics.csv here (not a results directory)", str(path))
-    if not read_metrics(metrics):
-        raise ReproError("has only its header: no finished trial to plot or report",
-                         f"{metrics}:1")
-
-
 def _resolved(proto) -> dict:
     """The protocol as data with the world's defaults filled in where the protocol leaves a
     key to the world (bins, ranges, episode lengths, behaviors, what is shown)."""
@@ -221,8 +262,11 @@ def run(protocol, out, seeds, episodes, jobs, overrides, force, no_plots, quiet,
         logging.getLogger("tornado.application").setLevel(logging.CRITICAL)
     out_dir = Path(out) if out else Path("results") / proto.name
     jobs = jobs or os.cpu_count() or 1
-    run_protocol(proto, out_dir, jobs=jobs, force=force, progress=not quiet,
-                 command=sys.argv, plots=not no_plots, executor=executor, scheduler=scheduler)
+    # With stderr closed there is nowhere to draw progress; the run itself goes on.
+    run_protocol(proto, out_dir, jobs=jobs, force=force,
+                 progress=not quiet and sys.stderr is not None, command=sys.argv,
+                 plots=not no_plots, executor=executor, scheduler=scheduler,
+                 notice=lambda line: _say(f"repro: note: {line}"))
     click.echo(f"results in {out_dir}/ (summary.md, metrics.csv, figures/)")
 
 
@@ -250,11 +294,13 @@ def validate(protocol, overrides, show):
 @_user_errors
 def plot(results_dir):
     """Redraw every figure of RESULTS_DIR from its CSV files alone."""
-    from repro.analysis.plots import plot_all
+    from repro.analysis.plots import draw_all
+    from repro.pipeline.integrity import read_results
 
     path = Path(results_dir)
-    _check_metrics_rows(path)
-    written = plot_all(path)
+    results = read_results(path)  # read once, checked against its protocol
+    written = draw_all(path / "figures", results.metrics, results.traces, world=results.world,
+                       threshold=results.threshold)
     click.echo(f"{len(written)} figure files in {path / 'figures'}/")
 
 
@@ -398,11 +444,11 @@ def mechanisms(results_dir, condition, placements, course):
 def report(results_dir):
     """Print, for each claim of the paper (C1-C6), the measured quantity with its 95% interval
     over seeds and a verdict, from the CSV files of RESULTS_DIR."""
+    from repro.pipeline.integrity import read_results
     from repro.pipeline.runner import report as claims_report
 
-    path = Path(results_dir)
-    _check_metrics_rows(path)
-    click.echo(claims_report(path), nl=False)
+    _needs_stdout("report")
+    click.echo(claims_report(read_results(Path(results_dir))), nl=False)
 
 
 @main.command()
