@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import contextlib
 import csv
+import hashlib
 import io
 import json
 import os
@@ -74,8 +75,9 @@ def write_json(path: Path, obj) -> None:
     atomic_write_text(path, json.dumps(obj, indent=1, sort_keys=True, allow_nan=False) + "\n")
 
 
-def write_npz(path: Path, arrays: dict[str, np.ndarray]) -> None:
-    """An .npz of ``arrays``, written atomically (keys sorted, so the bytes are stable)."""
+def write_npz(path: Path, arrays: dict[str, np.ndarray]) -> str:
+    """An .npz of ``arrays``, written atomically (keys sorted, so the bytes are stable).
+    Returns the SHA-256 of the bytes written (hex), by which a reader can tell the file."""
     buf = io.BytesIO()
     # numpy.savez stamps each member with the current time; a fixed stamp keeps reruns
     # byte-identical while numpy.load reads the file as usual.
@@ -86,7 +88,9 @@ def write_npz(path: Path, arrays: dict[str, np.ndarray]) -> None:
             member = io.BytesIO()
             np.lib.format.write_array(member, np.asarray(arrays[key]), allow_pickle=False)
             zf.writestr(info, member.getvalue())
-    atomic_write_bytes(path, buf.getvalue())
+    data = buf.getvalue()
+    atomic_write_bytes(path, data)
+    return hashlib.sha256(data).hexdigest()
 
 
 def remove_stale_temporaries(folder: Path) -> None:

@@ -201,6 +201,8 @@ MODEL_DAMAGE = {
     "not_an_archive": lambda p: p.write_text("hello"),
     "arrays_missing": lambda p: _other_arrays(p),
     "deleted": lambda p: p.unlink(),
+    # whole, and of this protocol, but another trial's: its trial file's hash tells
+    "another_trials_model": lambda p: shutil.copy(p.parent / "observation-seed0.npz", p),
 }
 
 
@@ -458,15 +460,29 @@ def test_report_into_a_closed_pipe_exits_quietly(tmp_path):
 
 
 @pytest.mark.slow
-def test_run_with_stderr_closed_runs_and_says_where(tmp_path):
+@pytest.mark.parametrize("redirect", ["2>/dev/full", "2>&-"])
+def test_run_with_stderr_full_or_closed_still_runs(tmp_path, redirect):
+    """Progress is lost, not the run."""
     (tmp_path / "mini.yaml").write_text(MINI)
     proc = subprocess.run(
-        f'"{sys.executable}" -m repro.cli run mini.yaml --out out --jobs 1 --no-plots 2>&-',
-        shell=True, capture_output=True, text=True, timeout=300, cwd=tmp_path,
+        f'"{sys.executable}" -m repro.cli run mini.yaml --out out --jobs 1 --no-plots '
+        f'{redirect}', shell=True, capture_output=True, text=True, timeout=300, cwd=tmp_path,
         env=_env())
     assert proc.returncode == 0, proc
     assert "results in out/" in proc.stdout
     assert (tmp_path / "out" / "summary.md").is_file()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("command", ["run mini.yaml --out out --jobs 1 --no-plots",
+                                     "validate mini.yaml"])
+def test_any_command_with_stdout_closed_says_so(tmp_path, command):
+    (tmp_path / "mini.yaml").write_text(MINI)
+    proc = subprocess.run(f'"{sys.executable}" -m repro.cli {command} >&-', shell=True,
+                          capture_output=True, text=True, timeout=300, cwd=tmp_path, env=_env())
+    assert proc.returncode == 2, proc
+    assert proc.stderr.count("\n") == 1 and "standard output is closed" in proc.stderr
+    assert not (tmp_path / "out").exists()
 
 
 # ---------------------------------------------------------------------------------------------
@@ -484,6 +500,13 @@ def test_out_a_symlink_loop(run_dir, tmp_path):
     (tmp_path / "a").symlink_to(tmp_path / "b")
     (tmp_path / "b").symlink_to(tmp_path / "a")
     one_line_error(rerun(run_dir, out=tmp_path / "a"), "symbolic links", str(tmp_path / "a"))
+
+
+@pytest.mark.parametrize("command", ["report", "plot"])
+def test_report_and_plot_on_a_symlink_loop(tmp_path, command):
+    (tmp_path / "a").symlink_to(tmp_path / "b")
+    (tmp_path / "b").symlink_to(tmp_path / "a")
+    one_line_error(cli(command, tmp_path / "a"), "symbolic links", str(tmp_path / "a"))
 
 
 def test_out_below_a_file(run_dir, tmp_path):
@@ -517,9 +540,30 @@ def _fail_with(monkeypatch, target, name, code):
     return failing
 
 
-@pytest.mark.parametrize("code", [errno.EROFS, *(pytest.param(c, marks=pytest.mark.slow)
-                                                 for c in (errno.ENOSPC, errno.EACCES,
-                                                           errno.EIO))])
+@pytest.mark.parametrize("code", [errno.EROFS, errno.ENOSPC, errno.EACCES, errno.EIO])
+def test_an_atomic_write_on_a_failing_file_system(tmp_path, monkeypatch, code):
+    """The error is the write's, in one line naming the place, even when the cleanup of the
+    temporary fails too (a read-only file system answers EROFS even for a missing file)."""
+    from repro.errors import ReproError
+    from repro.fileio import atomic_write_text
+
+    failing = _fail_with(monkeypatch, os, "open", code)
+    failing.only = tmp_path
+    real_unlink = Path.unlink
+    monkeypatch.setattr(Path, "unlink", lambda self, missing_ok=False: (
+        _raise(OSError(code, os.strerror(code), str(self))) if str(self).startswith(
+            str(tmp_path)) else real_unlink(self, missing_ok)))
+    with pytest.raises(ReproError) as error:
+        atomic_write_text(tmp_path / "summary.md", "text")
+    assert str(error.value) == f"{tmp_path}: cannot write summary.md ({os.strerror(code)})"
+
+
+def _raise(exc):
+    raise exc
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("code", [errno.EROFS, errno.ENOSPC, errno.EACCES, errno.EIO])
 def test_plot_on_a_failing_file_system(tmp_path, monkeypatch, code):
     """A read-only or full file system under plot: the cleanup of the temporary file fails
     too (EROFS even for a missing file), and the first error is still the one line."""

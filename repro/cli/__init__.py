@@ -22,6 +22,7 @@ def _user_errors(fn):
     @functools.wraps(fn)
     def wrapper(*args, **kwargs):
         try:
+            _needs_stdout(fn.__name__)
             rv = fn(*args, **kwargs)
             if sys.stdout is not None:
                 sys.stdout.flush()  # a full disk under `> FILE` shows here, not at exit
@@ -81,7 +82,8 @@ def _quiet_exit_on_closed_pipe() -> None:
 
 
 def _needs_stdout(command: str) -> None:
-    """Refuse to compute what would be printed nowhere (stdout closed, as with ``>&-``)."""
+    """Refuse to compute what would be printed nowhere (stdout closed, as with ``>&-``):
+    every command prints what it did or found, and a silent exit 0 would hide it."""
     if sys.stdout is None:
         raise ReproError("standard output is closed, so what it prints would be lost; give it "
                          "a file or a terminal", f"repro {command}")
@@ -447,7 +449,6 @@ def report(results_dir):
     from repro.pipeline.integrity import read_results
     from repro.pipeline.runner import report as claims_report
 
-    _needs_stdout("report")
     click.echo(claims_report(read_results(Path(results_dir))), nl=False)
 
 

@@ -17,6 +17,7 @@ Two directions, one set of rules:
 
 from __future__ import annotations
 
+import hashlib
 import json
 import math
 import os
@@ -26,6 +27,8 @@ import zlib
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+
+import numpy as np
 
 from repro.errors import ReproError
 from repro.pipeline.protocol import Protocol
@@ -139,12 +142,14 @@ def load_trial(path: Path, protocol: Protocol, condition: str, seed: int,
     return data
 
 
-def check_model(path: Path, protocol: Protocol) -> None:
+def check_model(path: Path, protocol: Protocol, sha256: str | None = None) -> None:
     """``models/<condition>-seed<k>.npz`` opens, holds every array of the protocol's modules,
-    and records the protocol's world and behaviors.
+    records the protocol's world and behaviors over the protocol's variables and bins, and,
+    given its trial's ``sha256``, is the very file that trial wrote.
 
-    Raises ``Damaged`` (cut short, empty, not an archive, arrays missing) or ``ReproError``
-    naming the file (a model of another world or other behaviors)."""
+    Raises ``Damaged`` (cut short, empty, not an archive, arrays missing, another file of this
+    protocol put in its place) or ``ReproError`` naming the file (a model of another world,
+    other behaviors or other bins: another protocol's)."""
     from repro.pipeline.models import load_models
 
     try:
@@ -166,6 +171,25 @@ def check_model(path: Path, protocol: Protocol) -> None:
                          f"this protocol's world is {protocol.world.name!r} with "
                          f"{', '.join(protocol.behavior_names())}; move it away and the "
                          "trial is recomputed", str(path))
+    from repro.pipeline.evaluation import module_layouts
+    from repro.worlds import make_world
+
+    for m, lay in zip(modules, module_layouts(protocol, make_world(protocol.world.name,
+                                                                   protocol.world.params)),
+                      strict=True):
+        q, want = m.quantizer, lay.quantizer
+        if not (np.array_equal(q.bins, want.bins) and np.array_equal(q.lows, want.lows)
+                and np.array_equal(q.highs, want.highs)):
+            raise ReproError(f"module {m.name!r} has other bins or ranges than this protocol's "
+                             "(a model of another protocol); move it away and the trial is "
+                             "recomputed", str(path))
+    if sha256 is not None:
+        try:
+            digest = hashlib.sha256(path.read_bytes()).hexdigest()
+        except OSError as exc:
+            raise Damaged(f"unreadable ({exc.strerror})") from None
+        if digest != sha256:
+            raise Damaged("not the model its trial file wrote (another content)")
 
 
 def trial_identities(trials: Path) -> dict[str, Path]:
@@ -270,6 +294,12 @@ def read_results(results_dir: str | os.PathLike) -> Results:
     from repro.pipeline.protocol import load_protocol
 
     path = Path(results_dir)
+    try:
+        os.stat(path)  # a symlink loop or a file in the path says so, not "no such directory"
+    except FileNotFoundError:
+        pass
+    except OSError as exc:
+        raise os_error(exc, path) from None
     needs = {"metrics.csv": "the rows",
              "protocol.yaml": "the resolved protocol, which says what the rows must be",
              "traces.csv": "the traces of claim C4 and the trace figures"}

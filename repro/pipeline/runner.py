@@ -175,9 +175,9 @@ class ResultsDir:
                 todo.append(key)  # unfinished (a model without its trial file is one too)
                 continue
             try:
-                integrity.load_trial(trial, protocol, key.condition, key.seed)
+                data = integrity.load_trial(trial, protocol, key.condition, key.seed)
                 try:
-                    integrity.check_model(model, protocol)
+                    integrity.check_model(model, protocol, data.get("model_sha256"))
                 except integrity.Damaged as exc:
                     raise integrity.Damaged(f"{model}: {exc}") from None
             except integrity.Damaged as exc:
@@ -247,11 +247,12 @@ class ResultsDir:
 
     def save_trial(self, key: TrialKey, identity: str, result: TrialResult) -> None:
         # The model first, then the trial file: the trial file's presence means both exist.
-        storage.write_npz(self.model_file(key), result.models)
+        digest = storage.write_npz(self.model_file(key), result.models)
         storage.write_json(self.trial_file(key), {
             "identity": identity,
             "condition": key.condition,
             "seed": key.seed,
+            "model_sha256": digest,  # which model is this trial's: a copied one is not
             "metrics": result.metrics,
             "traces": result.traces,
             "diagnostics": result.diagnostics,
@@ -265,6 +266,29 @@ class ResultsDir:
         except integrity.Damaged as exc:
             raise ReproError(f"{exc} (changed while the run wrote it?); run again to "
                              "recompute it", str(path)) from None
+
+
+class _Progress:
+    """The stream the progress bar draws on, which no fault of it stops a run with: a full
+    or closed stderr (``2>/dev/full``, ``2>&-``) loses the bar, not the trials."""
+
+    def __init__(self, stream):
+        self._stream = stream
+
+    def write(self, text: str) -> int:
+        if self._stream is not None:
+            try:
+                return self._stream.write(text)
+            except (OSError, ValueError):
+                self._stream = None
+        return len(text)
+
+    def flush(self) -> None:
+        if self._stream is not None:
+            try:
+                self._stream.flush()
+            except (OSError, ValueError):
+                self._stream = None
 
 
 def _stderr_notice(line: str) -> None:
@@ -388,7 +412,8 @@ def run_protocol(
         per_trial = {c: len(evaluation_points(protocol, c)) for c in protocol.conditions}
         bar = tqdm(total=sum(per_trial[k.condition] for k in todo), unit="eval",
                    desc=f"{protocol.name}: {len(keys) - len(todo)}/{len(keys)} trials done",
-                   disable=not progress, dynamic_ncols=True, file=sys.stderr)
+                   disable=not progress, dynamic_ncols=True,
+                   file=_Progress(sys.stderr))
         finished = [len(keys) - len(todo)]
 
         def on_result(key: TrialKey, result: TrialResult) -> None:
