@@ -124,6 +124,7 @@ def test_the_same_protocol_resumes_whatever_identity_json_says(run_dir, damage):
     result = rerun(run_dir)
     assert result.exit_code == 0, result.output
     assert "different protocol" not in result.output and "--force" not in result.output
+    assert "the trial files here are of this protocol; they are kept" in result.output
     assert snapshot(run_dir / "trials") | snapshot(run_dir / "models") == trials
     assert {n: (run_dir / n).read_bytes() for n in TABLES} == tables
     assert json.loads((run_dir / "identity.json").read_text())["name"] == "mini"

@@ -17,6 +17,7 @@ Two directions, one set of rules:
 
 from __future__ import annotations
 
+import errno
 import hashlib
 import json
 import math
@@ -54,8 +55,9 @@ def os_error(exc: OSError, path: str | os.PathLike, doing: str = "cannot read") 
 # The rows a protocol implies
 
 
-def implied_metric_keys(protocol: Protocol, condition: str, seed: int) -> dict[tuple, int]:
-    """``{(episode, behavior): own_episodes}`` of every metric row of one trial."""
+def implied_metric_keys(protocol: Protocol, condition: str) -> dict[tuple, int]:
+    """``{(episode, behavior): own_episodes}`` of every metric row of one trial of
+    ``condition`` (the same for every seed)."""
     from repro.pipeline.trial import evaluation_points
 
     return {(episode, b): own for episode, own in evaluation_points(protocol, condition)
@@ -76,7 +78,7 @@ def check_metric_rows(rows, protocol: Protocol, condition: str, seed: int) -> st
     exactly the (episode, behavior) pairs the protocol implies."""
     if not isinstance(rows, list):
         return "metrics is not a list of rows"
-    expected = implied_metric_keys(protocol, condition, seed)
+    expected = implied_metric_keys(protocol, condition)
     seen = set()
     for i, row in enumerate(rows):
         if not isinstance(row, dict) or any(c not in row for c in METRIC_COLUMNS):
@@ -113,7 +115,7 @@ def load_trial(path: Path, protocol: Protocol, condition: str, seed: int,
     except FileNotFoundError:
         raise Damaged("missing") from None
     except OSError as exc:
-        if exc.errno in (21, 13):  # EISDIR, EACCES: a fault of the place, not of the content
+        if exc.errno in (errno.EISDIR, errno.EACCES):  # the place's fault, not the content's
             raise os_error(exc, path) from None
         raise Damaged(f"unreadable ({exc.strerror})") from None
     except (ValueError, UnicodeDecodeError):
@@ -243,7 +245,7 @@ def check_results(protocol: Protocol, metrics: Sequence[dict], traces: Sequence[
     expected: dict[tuple, int] = {}
     for c in protocol.conditions:
         for k in range(protocol.seeds):
-            for (episode, b), own in implied_metric_keys(protocol, c, k).items():
+            for (episode, b), own in implied_metric_keys(protocol, c).items():
                 expected[(c, k, episode, b)] = own
     for i, row in enumerate(metrics):
         place = f"{metrics_file}:{lines[i]}" if lines else metrics_file

@@ -92,7 +92,7 @@ class ResultsDir:
                                  str(d))
         self._lock()
         try:
-            self._claim(protocol, force)
+            self._claim(protocol, force, notice)
             todo = self._survey(protocol, keys, force, notice)
             storage.write_json(self.path / "identity.json",
                                {"identity": protocol.identity(), "name": protocol.name})
@@ -142,7 +142,7 @@ class ResultsDir:
             return None, "unreadable"
         return identity, ""
 
-    def _claim(self, protocol: Protocol, force: bool) -> None:
+    def _claim(self, protocol: Protocol, force: bool, notice) -> None:
         """Whose directory this is, by its trial files first (each names its protocol), by
         identity.json where there is none; another protocol's is refused without ``force``."""
         for d in (self.path, self.trials, self.models, self.figures):
@@ -162,6 +162,9 @@ class ResultsDir:
         elif foreign:
             # Some trials are this protocol's, some another's: _survey names the foreign ones.
             pass
+        elif found and recorded != identity:
+            notice(f"{self.path / 'identity.json'}: {fault or 'names another protocol'}, but "
+                   "the trial files here are of this protocol; they are kept")
         elif not found and (recorded not in (None, identity) or fault == "unreadable"):
             # Another protocol claimed the directory but finished no trial: nothing to lose.
             self._remove_outputs()
