@@ -3,6 +3,7 @@ the checks of paths and protocols made before anything is computed."""
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import os
 import sys
@@ -14,25 +15,80 @@ from repro.errors import Interrupted, ReproError
 
 
 def user_errors(fn):
-    """Turn ``ReproError`` into one line on stderr and exit status 2."""
+    """Turn ``ReproError`` into one line on stderr (one per fault) and exit status 2; so too
+    an OS error no check named (naming its path), and a full or failing standard output. A
+    closed pipe (the reader left, as ``| head`` does) ends the command quietly with status
+    141, as shells do."""
 
     @functools.wraps(fn)
     def wrapper(*args, **kwargs):
         try:
-            return fn(*args, **kwargs)
+            needs_stdout(fn.__name__)
+            rv = fn(*args, **kwargs)
+            if sys.stdout is not None:
+                sys.stdout.flush()  # a full disk under `> FILE` shows here, not at exit
+            return rv
         except ReproError as exc:
             for fault in getattr(exc, "faults", None) or [exc]:
-                click.echo(f"repro: error: {fault}", err=True)
+                say(f"repro: error: {fault}")
             if isinstance(exc, Interrupted) and not in_test_runner():
                 # Finished trials are saved and the workers stopped. A worker stopped while it
                 # sent a result leaves the process pool's reader thread waiting forever for
                 # the rest; the interpreter's exit would join that thread, so leave at once.
-                sys.stdout.flush()
-                sys.stderr.flush()
+                _flush_quietly()
                 os._exit(exc.exit_code)
             sys.exit(exc.exit_code)
+        except BrokenPipeError:
+            _quiet_exit_on_closed_pipe()
+        except OSError as exc:
+            # What no check named: with a path, an OS fault of that file; without, the
+            # output stream (a full disk under `> FILE`, a device error).
+            error = (ReproError(exc.strerror or str(exc), str(exc.filename)) if exc.filename
+                     else ReproError(f"cannot write ({exc.strerror or exc})", "standard output"))
+            say(f"repro: error: {error}")
+            _discard_stdout()
+            sys.exit(2)
 
     return wrapper
+
+
+def say(line: str) -> None:
+    """One line on stderr; nowhere when stderr is closed (the exit status still tells)."""
+    if sys.stderr is None:
+        return
+    with contextlib.suppress(OSError, ValueError):
+        click.echo(line, err=True)
+
+
+def _flush_quietly() -> None:
+    for stream in (sys.stdout, sys.stderr):
+        if stream is not None:
+            with contextlib.suppress(OSError, ValueError):
+                stream.flush()
+
+
+def _discard_stdout() -> None:
+    """Point stdout at /dev/null, so the interpreter's own flush at exit finds nothing left
+    to fail on (it would print a second, unasked-for message)."""
+    if sys.stdout is None or in_test_runner():
+        return
+    with contextlib.suppress(OSError, ValueError):
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+
+
+def _quiet_exit_on_closed_pipe() -> None:
+    _discard_stdout()
+    sys.exit(141)  # 128 + SIGPIPE, what a shell reports for a command whose reader left
+
+
+def needs_stdout(command: str) -> None:
+    """Refuse to compute what would be printed nowhere (stdout closed, as with ``>&-``):
+    every command prints what it did or found, and a silent exit 0 would hide it."""
+    if sys.stdout is None:
+        raise ReproError("standard output is closed, so what it prints would be lost; give it "
+                         "a file or a terminal", f"repro {command}")
 
 
 def in_test_runner() -> bool:
@@ -175,18 +231,6 @@ def check_output_file(path: str, option: str) -> None:
         raise ReproError(f"{option}: no such directory {str(parent)!r}", str(p))
     if not os.access(parent, os.W_OK | os.X_OK) or (p.exists() and not os.access(p, os.W_OK)):
         raise ReproError(f"{option}: cannot write here (permission denied)", str(p))
-
-
-def check_metrics_rows(path: Path) -> None:
-    """A results directory whose metrics.csv has rows (not only its header)."""
-    from repro.analysis.tables import read_metrics
-
-    metrics = path / "metrics.csv"
-    if not metrics.is_file():
-        raise ReproError("no metrics.csv here (not a results directory)", str(path))
-    if not read_metrics(metrics):
-        raise ReproError("has only its header: no finished trial to plot or report",
-                         f"{metrics}:1")
 
 
 def resolved(proto) -> dict:

@@ -22,6 +22,7 @@ from repro.learning import inverse_planning  # noqa: F401 - registers inverse_pl
 from repro.learning.answers import by_reward, recognized_set
 from repro.learning.recognition import RECOGNIZERS, ValueRise, period_rate, time_above
 from repro.learning.values import VALUE_READINGS, binned
+from repro.schema import RECOGNITION_THRESHOLD
 
 __all__ = ["RECOGNIZERS", "VALUE_READINGS", "Recognition", "Trace", "ValueRise", "binned"]
 
@@ -43,7 +44,7 @@ class Recognition:
 
     recognizer: object
     reading: Callable = binned
-    threshold: float = 0.7
+    threshold: float = RECOGNITION_THRESHOLD
     answer_rule: Callable = by_reward
 
     def trace(self, modules: Sequence, state_vars: np.ndarray, goals: np.ndarray) -> Trace:
