@@ -220,20 +220,26 @@ class EvaluationSpec(_Model):
 
 
 class Phase(_Model):
-    """One phase of a condition's loop: ``{learn: N}`` or ``{observe: N}``."""
+    """One phase of a condition's loop: ``{learn: N}`` or ``{observe: N}``; with ``once: true``
+    (``{observe: 10, once: true}``) it runs in the first pass of the loop only (watch first,
+    then learn: the paper's section III-D)."""
 
     kind: Literal["learn", "observe"]
     episodes: int = Field(ge=1, le=100000)
+    once: bool = Field(False, description="run in the first pass of the loop only")
 
     @model_validator(mode="before")
     @classmethod
     def _from_mapping(cls, v: Any) -> Any:
-        if isinstance(v, Mapping) and len(v) == 1 and next(iter(v)) in ("learn", "observe"):
-            kind, n = next(iter(v.items()))
-            return {"kind": kind, "episodes": n}
-        if isinstance(v, Mapping) and set(v) <= {"kind", "episodes"}:
-            return v
-        raise ValueError("a phase is a mapping with one key, 'learn: N' or 'observe: N'")
+        if isinstance(v, Mapping):
+            kinds = [k for k in v if k in ("learn", "observe")]
+            if len(kinds) == 1 and set(v) <= {kinds[0], "once"}:
+                return {"kind": kinds[0], "episodes": v[kinds[0]],
+                        **({"once": v["once"]} if "once" in v else {})}
+            if set(v) <= {"kind", "episodes", "once"}:
+                return v
+        raise ValueError("a phase is a mapping with one key, 'learn: N' or 'observe: N' "
+                         "(and optionally 'once: true')")
 
 
 def _default_conditions() -> dict[str, tuple[Phase, ...]]:
@@ -311,6 +317,9 @@ class Protocol(_Model):
         for cname, phases in self.conditions.items():
             if not phases:
                 raise _KeyError(f"conditions.{cname}", "a condition needs at least one phase")
+            if all(p.once for p in phases):
+                raise _KeyError(f"conditions.{cname}", "every phase is 'once: true'; the loop "
+                                "needs a phase that repeats")
             if not all(c.isalnum() or c in "_-" for c in cname):
                 raise _KeyError(f"conditions.{cname}", "condition names are letters, digits, _ -")
         return self
@@ -343,7 +352,9 @@ class Protocol(_Model):
         """The resolved protocol as plain data (lists, dicts), every default filled in."""
         data = self.model_dump(mode="json")
         data["conditions"] = {
-            c: [{p["kind"]: p["episodes"]} for p in phases]
+            # `once` is written only where true, so protocols without it keep their identity
+            c: [{p["kind"]: p["episodes"], **({"once": True} if p["once"] else {})}
+                for p in phases]
             for c, phases in data["conditions"].items()
         }
         return data
@@ -498,8 +509,9 @@ def _validate(data: Any, where: str, lines: dict, origin: dict | None = None) ->
             # the user wrote the phase as `{learn: N}` or `{observe: N}`: name that key
             with contextlib.suppress(LookupError, TypeError, ValueError, AttributeError):
                 phase = data["conditions"][loc[1]][int(loc[2])]
-                if isinstance(phase, Mapping) and len(phase) == 1:
-                    loc = (*loc[:3], str(next(iter(phase))))
+                kinds = [k for k in phase if k in ("learn", "observe")]
+                if isinstance(phase, Mapping) and len(kinds) == 1:
+                    loc = (*loc[:3], str(kinds[0]))
         inner = err.get("ctx", {}).get("error")
         if isinstance(inner, _KeyError):
             loc, msg = tuple(inner.key.split(".")), inner.message

@@ -3,9 +3,10 @@
 No file input or output happens here, so a trial runs the same in a process pool, on a Dask
 worker or in a test. The loop follows the paper's protocol (section III-A): a condition is a list
 of phases (learn N own episodes, or observe N demonstrations), repeated until ``episodes``
-episodes of either kind have passed, with an evaluation at episode 0 and after every loop.
-What learns, what it watches and how it recognizes are built by name from the protocol
-(``repro.pipeline.components``); the loop only calls their interfaces.
+episodes of either kind have passed (a phase marked ``once`` runs in the first pass only),
+with an evaluation at episode 0 and after every loop. What learns, what it watches and how it
+recognizes are built by name from the protocol (``repro.pipeline.components``); the loop only
+calls their interfaces.
 """
 
 from __future__ import annotations
@@ -39,13 +40,18 @@ class TrialResult:
     diagnostics: dict = field(default_factory=dict)
 
 
+def loop_pass(protocol: Protocol, condition: str, first: bool) -> tuple:
+    """The phases of one pass of ``condition``'s loop: all of them in the first pass, then
+    those without ``once``."""
+    return tuple(p for p in protocol.conditions[condition] if first or not p.once)
+
+
 def evaluation_points(protocol: Protocol, condition: str) -> list[tuple[int, int]]:
     """(episode, own_episodes) at every evaluation of ``condition``: at 0 and after each loop
     (a last, partial loop is evaluated where ``episodes`` ends)."""
-    phases = protocol.conditions[condition]
     points, episode, own = [(0, 0)], 0, 0
     while episode < protocol.episodes:
-        for phase in phases:
+        for phase in loop_pass(protocol, condition, first=episode == 0):
             n = min(phase.episodes, protocol.episodes - episode)
             episode += n
             own += n if phase.kind == "learn" else 0
@@ -89,7 +95,7 @@ def run_phases(protocol: Protocol, condition: str, seed_index: int, setup: Evalu
     rng_obs = seeds.stream(protocol.seed, condition, seed_index, "observation")
     episode = own = 0
     while episode < protocol.episodes:
-        for phase in protocol.conditions[condition]:
+        for phase in loop_pass(protocol, condition, first=episode == 0):
             n = min(phase.episodes, protocol.episodes - episode)
             for _ in range(n):
                 if phase.kind == "learn":
