@@ -7,7 +7,7 @@
 # placements 0, 100, 200, 300 and 400 of each behavior, all five reaching the goal:
 #   repro demonstrate soccer shoot --seed 0 --out shoot.jsonl
 #   repro demonstrate soccer pass --seed 0 --out pass.jsonl
-#   awk 'FNR % 100 == 1' shoot.jsonl pass.jsonl > protocols/soccer-watch-first.jsonl
+#   awk 'FNR <= 500 && FNR % 100 == 1' shoot.jsonl pass.jsonl > protocols/soccer-watch-first.jsonl
 # A file recorded with `repro play soccer --behavior shoot --out FILE` is read the same way.
 name: soccer-watch-first
 world:
