@@ -1,5 +1,6 @@
 """A discrete grid world with the ``World`` interface (repro/worlds/base.py), registered as
-``grid``, so the behavior tests can run the real trial loop (``run_trial``) in milliseconds.
+``testgrid`` (the user-facing ``grid`` is repro/worlds/grid.py), so the behavior tests can run
+the real trial loop (``run_trial``) in milliseconds.
 
 Cells ``(x, y)``, ``0 <= x < width``, ``0 <= y < height``; four moves (up, down, left, right), a
 move into a wall stays put; one move per control period (one "substep"). Frames hold the cell
@@ -46,7 +47,7 @@ class GridPlacement(Placement):
 class GridWorld:
     """The ``grid`` world; ``Params`` are its parameters."""
 
-    name = "grid"
+    name = "testgrid"
     frame_keys = ("agent",)
     actions = ("up", "down", "left", "right")
 
@@ -137,4 +138,4 @@ class GridEpisode:
         return latched
 
 
-register_world("grid", f"{__name__}:GridWorld")
+register_world("testgrid", f"{__name__}:GridWorld")

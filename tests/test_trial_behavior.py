@@ -28,7 +28,7 @@ from repro.pipeline.protocol import protocol_from_data
 from repro.pipeline.trial import run_trial
 
 GRID = {
-    "name": "grid-behavior", "world": {"name": "grid"},
+    "name": "grid-behavior", "world": {"name": "testgrid"},
     "conditions": {"self": [{"learn": 6}], "observation": [{"observe": 3}, {"learn": 3}]},
     "evaluation": {"demonstrations": 1},
     "observation": {"expert_noise": 0.0},

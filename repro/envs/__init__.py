@@ -4,6 +4,7 @@
 
 - ``repro/Soccer-v0``: the soccer world, default behavior ``shoot``;
 - ``repro/Tabletop-v0``: the tabletop world, default behavior ``red_to_magenta``;
+- ``repro/Grid-v0``: the grid world of the paper's Fig. 4, default behavior ``top``;
 
 so ``gymnasium.make("repro/Soccer-v0", behavior="pass")`` practises one behavior of a world.
 Keyword arguments are those of ``WorldEnv`` (observation, hold, max_hold, render_mode,
@@ -19,7 +20,8 @@ import gymnasium
 from repro.envs.world_env import HOLDS, OBSERVATIONS, POSITION_BOUNDS, WorldEnv
 
 ENV_IDS = {"repro/Soccer-v0": ("soccer", "shoot"),
-           "repro/Tabletop-v0": ("tabletop", "red_to_magenta")}
+           "repro/Tabletop-v0": ("tabletop", "red_to_magenta"),
+           "repro/Grid-v0": ("grid", "top")}
 
 for _env_id, (_world, _behavior) in ENV_IDS.items():
     if _env_id not in gymnasium.registry:  # a re-import must not warn about overriding

@@ -35,7 +35,8 @@ def _tabletop_bounds(p) -> tuple[tuple[float, float], tuple[float, float]]:
 
 # The region every point of a world's frame stays in, (x range, y range) in metres, from its
 # parameters: what the "positions" observation's Box needs and the World interface lacks.
-POSITION_BOUNDS = {"soccer": _soccer_bounds, "tabletop": _tabletop_bounds}
+POSITION_BOUNDS = {"soccer": _soccer_bounds, "tabletop": _tabletop_bounds,
+                   "grid": lambda p: ((0.0, float(p.width)), (0.0, float(p.height)))}
 
 
 class WorldEnv(gym.Env):

@@ -29,6 +29,7 @@ from repro.worlds.base import (
 _WORLDS: dict[str, str] = {
     "soccer": "repro.worlds.soccer:SoccerWorld",
     "tabletop": "repro.worlds.tabletop:TabletopWorld",
+    "grid": "repro.worlds.grid:GridWorld",
 }
 
 
