@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from repro.learning import values
+from repro.learning.action_matching import ActionMatching
 from repro.learning.inverse_planning import InversePlanning
 from repro.learning.recognition import ValueRise, period_rate, time_above
 from repro.learning.registry import Registry
@@ -37,6 +38,9 @@ RECOGNIZERS.register("value_rise", "the paper's reliability g: up by beta while 
 RECOGNIZERS.register("inverse_planning", "Bayesian inverse planning (Baker, Saxe & Tenenbaum "
                      "2009): the posterior over goals of a Boltzmann-rational demonstrator")(
     InversePlanning)
+RECOGNIZERS.register("action_matching", "g up by beta where the observed move is one of the "
+                     "module's greedy moves, down where it is not: the alternative the paper "
+                     "argues against (section II-C, Fig. 4)")(ActionMatching)
 
 
 @dataclass(frozen=True)

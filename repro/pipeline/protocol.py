@@ -170,15 +170,17 @@ class RecognitionSpec(_Model):
     value: ValueReading = Field(
         "interpolated", description="the value a module reads at the demonstrator's state: "
         "interpolated between bin centres, or of its bin (binned)")
-    beta: float = Field(0.1, gt=0, le=1, description="step of the reliability g (value_rise)")
-    g0: float = Field(0.5, ge=0, le=1, description="g at the first step (value_rise)")
+    beta: float = Field(0.1, gt=0, le=1, description="step of the reliability g (value_rise, "
+                        "action_matching)")
+    g0: float = Field(0.5, ge=0, le=1, description="g at the first step (value_rise, "
+                      "action_matching)")
     threshold: float = Field(0.7, ge=0, le=1,
                              description="a behavior is recognized while g is above this")
     inverse_planning: InversePlanningSpec = Field(default_factory=InversePlanningSpec)
 
     def options(self, method: str) -> dict[str, Any]:
         """Settings of recognizer ``method``."""
-        if method == "value_rise":
+        if method in ("value_rise", "action_matching"):
             return {"beta": self.beta, "g0": self.g0}
         return {"inverse_planning": self.inverse_planning}[method].model_dump()
 
