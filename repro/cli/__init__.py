@@ -406,6 +406,21 @@ def report(results_dir):
 
 
 @main.command()
+@click.argument("results_dir", type=click.Path(file_okay=False))
+@click.option("--demos", type=click.IntRange(1, 1000), default=20, show_default=True,
+              help="Demonstrations per behavior and kind of path, for every trained learner.")
+@_user_errors
+def fig4(results_dir, demos):
+    """The paper's Fig. 4 measured on a `repro run protocols/grid.yaml` directory: the value
+    rise, inverse planning and action matching along optimal, detoured and random grid paths;
+    writes fig4.csv, fig4.md (with the verdict) and figures/fig4.png there."""
+    from repro.studies.fig4 import run as run_fig4
+
+    run_fig4(results_dir, demos=demos)
+    click.echo(f"Fig. 4 in {results_dir}/ (fig4.md, fig4.csv, figures/fig4.png)")
+
+
+@main.command()
 @click.argument("world", type=Registered("WORLD", _world_names))
 @click.argument("behavior")
 @click.option("--out", type=click.Path(dir_okay=False), default=None,
