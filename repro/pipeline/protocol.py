@@ -511,8 +511,9 @@ def _validate(data: Any, where: str, lines: dict, origin: dict | None = None) ->
             # the user wrote the phase as `{learn: N}` or `{observe: N}`: name that key
             with contextlib.suppress(LookupError, TypeError, ValueError, AttributeError):
                 phase = data["conditions"][loc[1]][int(loc[2])]
-                kinds = [k for k in phase if k in ("learn", "observe")]
-                if isinstance(phase, Mapping) and len(kinds) == 1:
+                kinds = [k for k in phase if k in ("learn", "observe")] if isinstance(
+                    phase, Mapping) else []
+                if len(kinds) == 1:
                     loc = (*loc[:3], str(kinds[0]))
         inner = err.get("ctx", {}).get("error")
         if isinstance(inner, _KeyError):
