@@ -1,5 +1,6 @@
 """A discrete grid world with the ``World`` interface (repro/worlds/base.py), registered as
-``grid``, so the behavior tests can run the real trial loop (``run_trial``) in milliseconds.
+``testgrid`` (the user-facing ``grid`` is repro/worlds/grid.py), so the behavior tests can run
+the real trial loop (``run_trial``) in milliseconds.
 
 Cells ``(x, y)``, ``0 <= x < width``, ``0 <= y < height``; four moves (up, down, left, right), a
 move into a wall stays put; one move per control period (one "substep"). Frames hold the cell
@@ -47,7 +48,7 @@ class GridPlacement(Placement):
 class GridWorld:
     """The ``grid`` world; ``Params`` are its parameters."""
 
-    name = "grid"
+    name = "testgrid"
     frame_keys = ("agent",)
     actions = ("up", "down", "left", "right")
 
@@ -173,4 +174,5 @@ class GridEpisode:
         return latched
 
 
-WORLDS.register("grid", f"{__name__}:GridWorld", help="the test's discrete grid world")
+WORLDS.register("testgrid", f"{__name__}:GridWorld",
+                help="the test's discrete grid world")

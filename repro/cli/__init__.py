@@ -2,7 +2,7 @@
 
 ``repro.cli.base`` holds the group and what every command shares; the commands live in
 ``run`` (run, validate, plot, report), ``studies`` (ablate, baselines, difficulty, mechanisms,
-answers, bench) and ``worlds`` (demonstrate, recognize, play). Importing them registers them
+answers, fig4, bench) and ``worlds`` (demonstrate, recognize, play). Importing them registers them
 on ``main``.
 """
 

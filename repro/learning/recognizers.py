@@ -18,7 +18,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from repro.learning import inverse_planning  # noqa: F401 - registers inverse_planning
+from repro.learning import (
+    action_matching,  # noqa: F401 - registers action_matching
+    inverse_planning,  # noqa: F401 - registers inverse_planning
+)
 from repro.learning.answers import by_reward, recognized_set
 from repro.learning.recognition import RECOGNIZERS, ValueRise, period_rate, time_above
 from repro.learning.values import VALUE_READINGS, binned

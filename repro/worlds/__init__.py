@@ -32,6 +32,8 @@ WORLDS.register("soccer", "repro.worlds.soccer:SoccerWorld",
                 help="two robots and a ball on a walled 6 x 4 m field (the paper's section III)")
 WORLDS.register("tabletop", "repro.worlds.tabletop:TabletopWorld",
                 help="two players pull a red and a blue box onto coloured areas (section III-E)")
+WORLDS.register("grid", "repro.worlds.grid:GridWorld",
+                help="an agent moves cell by cell toward goal cells of a walled grid (Fig. 4)")
 
 
 def register_world(name: str, entry_point: str, help: str = "") -> None:
