@@ -249,7 +249,7 @@ def draw(results_dir: Path, path: Path, condition: str | None = None) -> None:
         pts = np.array([f["agent"] for f in d.frames])
         off = {"optimal": -0.12, "detour": 0.0, "random": 0.12}[k]
         ax.plot(pts[:, 0] + off, pts[:, 1] + off, color=colours[k], linewidth=1.6, label=k)
-    ax.legend(loc="lower right", fontsize=7)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, 0.0), ncol=3, fontsize=7, frameon=False)
     ax.set_title(f"value of {names[b]!r} ({condition}, seed 0) and three paths", fontsize=9)
     for n, k in enumerate(EXPERTS):
         a = fig.add_axes((0.42 + n * 0.195, 0.14, 0.17, 0.72))
