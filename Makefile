@@ -6,9 +6,10 @@ STAMP  := $(VENV)/.installed
 
 .PHONY: venv test lint demo reproduce ablations investigation baselines model-free bench clean
 
-# The venv is rebuilt when missing or when pyproject.toml, setup.py or a C file (the worlds'
-# compiled periods, built into the source tree by the editable install) changed.
-$(STAMP): pyproject.toml setup.py $(wildcard repro/worlds/_*.c repro/worlds/_*.h)
+# The venv is rebuilt when missing or when pyproject.toml, setup.py or a file Cython compiles
+# (soccer_control.py with its .pxd, _chipmunk_calls.pyx: built into the source tree by the
+# editable install) changed.
+$(STAMP): pyproject.toml setup.py repro/worlds/soccer_control.py $(wildcard repro/worlds/*.pxd repro/worlds/*.pyx)
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -e '.[test,dask,gym,play]'

@@ -1,18 +1,30 @@
-"""The compiled parts: each world's control period in C (repro/worlds/_soccer_period.c,
-repro/worlds/_tabletop_period.c, with Python's float semantics from _pyfloat.h). Everything
-else is in pyproject.toml.
+"""The compiled part: repro/worlds/soccer_control.py itself, compiled by Cython (its C types
+in soccer_control.pxd) where Cython is at hand, with the Chipmunk calls it makes
+(repro/worlds/_chipmunk_calls.pyx). Everything else is in pyproject.toml.
 
-``optional=True``: where no C compiler is at hand the install still succeeds, and the worlds
-run their Python periods (the reference the C code must match to the bit; the same results,
-slower). ``-ffp-contract=off``: a compiler that fused a multiply and an add into one rounding
-would change the doubles."""
+Without Cython, or where the C compiler fails (``optional=True``), the install still succeeds
+and soccer runs the very same file interpreted: the same results, slower.
+``-ffp-contract=off``: a compiler that fused a multiply and an add into one rounding would
+change the doubles."""
 
-from setuptools import Extension, setup
+from setuptools import setup
 
 FLAGS = ["-O2", "-ffp-contract=off", "-fno-fast-math"]
 
-setup(ext_modules=[
-    Extension(f"repro.worlds._{world}_period", sources=[f"repro/worlds/_{world}_period.c"],
-              depends=["repro/worlds/_pyfloat.h"], extra_compile_args=FLAGS, optional=True)
-    for world in ("soccer", "tabletop")
-])
+
+def extensions() -> list:
+    try:
+        from Cython.Build import cythonize
+    except ImportError:  # the interpreted module alone
+        return []
+    from setuptools import Extension
+
+    modules = [Extension(f"repro.worlds.{name}", [f"repro/worlds/{name}.{kind}"],
+                         extra_compile_args=FLAGS, optional=True)
+               for name, kind in (("_chipmunk_calls", "pyx"), ("soccer_control", "py"))]
+    # boundscheck off: the period reads index 0 and 1 of two-double position views alone
+    return cythonize(modules, language_level=3, quiet=True,
+                     compiler_directives={"boundscheck": False, "wraparound": False})
+
+
+setup(ext_modules=extensions())

@@ -103,9 +103,9 @@ def main() -> None:
     # the same C call behind a closure that cProfile times as "physics".
     fastpath.settled_stepper = fastpath.stepper
     if args.python:
-        from repro.worlds import soccer, tabletop
+        from repro.worlds import soccer
 
-        soccer.compiled_period = tabletop.compiled_period = lambda *a, **k: None
+        soccer.rules_module = soccer.reference_module  # soccer_control interpreted
     prof = cProfile.Profile()
     prof.enable()
     run_trial(proto, args.condition, 0)

@@ -110,7 +110,7 @@ def test_fallbacks_for_episodes_without_advance_or_state():
 
 def _sampled_arc_free(world, bx, by, rho, phi, delta):
     """The arc test by sampling alone, written out again here."""
-    x0, x1, y0, y1 = world._free
+    x0, x1, y0, y1 = world.rules.free
     k = max(1, int(abs(delta) / 0.25))
     for i in range(1, k + 1):
         a = phi + delta * i / k
@@ -125,19 +125,19 @@ def _sampled_arc_free(world, bx, by, rho, phi, delta):
        phi=st.floats(-7.0, 7.0), delta=st.floats(-6.3, 6.3))
 def test_arc_shortcut_answers_as_sampling(bx, by, rho, phi, delta):
     world = make_world("soccer")
-    assert world._arc_free(bx, by, rho, phi, delta) == _sampled_arc_free(
+    assert world.rules.arc_free(bx, by, rho, phi, delta) == _sampled_arc_free(
         world, bx, by, rho, phi, delta)
 
 
 def test_arc_shortcut_at_the_edge_of_the_free_box():
     world = make_world("soccer")
-    x0, x1, y0, y1 = world._free
+    x0, x1, y0, y1 = world.rules.free
     rho = 0.5
     # circles just inside and just outside the free box, where rounding decides
     for bx in (x0 + rho, math.nextafter(x0 + rho, 0.0), x1 - rho, math.nextafter(x1 - rho, 9.0)):
         for phi in np.linspace(-math.pi, math.pi, 13):
             for delta in (-6.2, -3.0, 0.3, 3.1, 6.2):
-                got = world._arc_free(bx, 2.0, rho, float(phi), delta)
+                got = world.rules.arc_free(bx, 2.0, rho, float(phi), delta)
                 assert got == _sampled_arc_free(world, bx, 2.0, rho, float(phi), delta)
 
 

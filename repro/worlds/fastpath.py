@@ -10,10 +10,11 @@ Each reaches under pymunk's public API for speed, and each is checked on a probe
   attribute-hook layers around it. Same C call, same doubles.
 - ``angle_view(body)``: the same for the body's angle (``cpBody.a``), read every control period
   to keep a commanded heading near the body's.
-- ``chipmunk_handles(space, bodies)``: the C addresses compiled code needs to drive a space
-  itself (the space, the bodies, Chipmunk's step and setters, the probed struct offsets),
-  available only where every fast path above is on and passed its probe; ``c_stepper(space)``
-  steps a space from C with them (the bare physics floor benchmarks measure).
+- ``compiled_calls(space, control)``: Chipmunk's step and a control body's setters as plain
+  C calls for the compiled soccer period (``repro/worlds/_chipmunk_calls.pyx``, looked up by
+  name and type-checked), available only where that module is built and every fast path
+  above is on and passed its probe; ``c_stepper(space)`` steps a space from compiled code
+  with them (the bare physics floor benchmarks measure).
 - ``static_shapes(space, polygons, segments, elasticity, friction)``: fixed wall shapes made
   with Chipmunk's own constructors instead of pymunk's Python ones (which cost about 50 us a
   shape, a third of building a soccer episode): the same C calls in the same order, minus
@@ -35,7 +36,6 @@ import functools
 import os
 import warnings
 from collections.abc import Callable
-from dataclasses import dataclass
 
 import pymunk
 
@@ -283,69 +283,75 @@ def is_fast(view) -> bool:
     return isinstance(view, memoryview)
 
 
-# ---- addresses for compiled code ------------------------------------------------------------
+# ---- Chipmunk's calls for compiled code ------------------------------------------------------
 
-@dataclass(frozen=True)
-class ChipmunkHandles:
-    """C addresses (ints) for compiled code that steps a space and drives its bodies:
-    ``space`` (a ``cpSpace *``), ``bodies`` (``cpBody *``, in the order asked), the functions
-    ``step`` (``cpSpaceStep(space, dt)``), ``set_velocity`` (``cpBodySetVelocity(body,
-    cpVect)``), ``set_angle`` (``cpBodySetAngle(body, double)``) and ``set_position``
-    (``cpBodySetPosition(body, cpVect)``, what ``Body.position = ...`` calls), and the byte
-    offsets of a
-    body's position (two doubles) and angle (one) inside ``cpBody``. Valid while the space and
-    bodies live; the direct step is only for a space already stepped once (see
-    ``settled_stepper``)."""
-
-    space: int
-    bodies: tuple[int, ...]
-    step: int
-    set_velocity: int
-    set_angle: int
-    set_position: int
-    position_offset: int
-    angle_offset: int
-
-
-def chipmunk_handles(space: pymunk.Space, bodies) -> ChipmunkHandles | None:
-    """The ``ChipmunkHandles`` of ``space`` and ``bodies`` (pymunk bodies of that space), or
-    None where the fast paths are off or any of those the handles stand on (direct step, C
-    setters, position and angle views) failed its probe."""
-    if not (_enabled and probe("direct step", _probe_step) and probe("C setters", _probe_setters)
-            and probe("position view", _probe_view) and probe("angle view", _probe_angle)):
+def _calls_module():
+    try:
+        from repro.worlds import _chipmunk_calls
+    except ImportError:  # not built (no Cython or no compiler): the cffi calls alone
         return None
-    from pymunk._chipmunk import ffi
-
-    step, set_velocity, set_angle, set_position = _function_addresses()
-    return ChipmunkHandles(
-        space=int(ffi.cast("uintptr_t", space._space)),
-        bodies=tuple(int(ffi.cast("uintptr_t", b._body)) for b in bodies),
-        step=step, set_velocity=set_velocity, set_angle=set_angle, set_position=set_position,
-        position_offset=_POSITION_OFFSET, angle_offset=_ANGLE_OFFSET)
+    return _chipmunk_calls
 
 
-@functools.cache
-def _function_addresses() -> tuple[int, int, int, int]:
-    # Fixed for the process (the library is loaded once); every episode asks for them.
-    from pymunk._chipmunk import ffi, lib
+def _probe_compiled_calls() -> None:
+    # Two identical scenes as in _probe_step, one stepped by cffi's cpSpaceStep and one by
+    # the compiled call, each driven through a kinematic control body by a pivot joint
+    # (velocity and angle set each way): the same doubles at every step.
+    calls = _calls_module()
 
-    return tuple(int(ffi.cast("uintptr_t", ffi.addressof(lib, name))) for name in (
-        "cpSpaceStep", "cpBodySetVelocity", "cpBodySetAngle", "cpBodySetPosition"))
+    def scene():
+        space = pymunk.Space()
+        control = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+        body = pymunk.Body(1.0, 1.0)
+        body.position = (0.0, 0.0)
+        wall = pymunk.Segment(space.static_body, (1.0, -5.0), (1.0, 5.0), 0.1)
+        pivot = pymunk.PivotJoint(control, body, (0.0, 0.0), (0.0, 0.0))
+        pivot.max_bias, pivot.max_force = 0.0, 50.0
+        gear = pymunk.GearJoint(control, body, 0.0, 1.0)
+        gear.max_bias, gear.max_force = 3.0, 20.0
+        space.add(body, control, pymunk.Circle(body, 0.2), wall, pivot, gear)
+        space.step(0.01)
+        return space, body, control
+
+    (s1, b1, c1), (s2, b2, c2) = scene(), scene()
+    step1, set_v, set_a = settled_stepper(s1), velocity_setter(c1), angle_setter(c1)
+    step2, drive2 = calls.SpaceStep(s2), calls.ControlDrive(c2)
+    for i in range(60):
+        vx, vy, angle = 3.0 - 0.1 * i, 0.5 + 0.05 * i, 0.3 * i
+        set_v((vx, vy))
+        set_a(angle)
+        drive2.command(vx, vy, angle)
+        step1(0.01)
+        step2.step(0.01)
+        if ((*b1.position, *b1.velocity, b1.angle, *c1.velocity, c1.angle)
+                != (*b2.position, *b2.velocity, b2.angle, *c2.velocity, c2.angle)):
+            raise AssertionError("the compiled Chipmunk calls move a body differently")
+    drive2.command(0.0, 0.0)  # no angle: the angle is kept
+    if tuple(c2.velocity) != (0.0, 0.0) or c2.angle != angle:
+        raise AssertionError("ControlDrive.command(0, 0) did not hold the angle")
+
+
+def compiled_calls(space: pymunk.Space, control: pymunk.Body):
+    """``(step, drive)`` for compiled code: ``step.step(dt)`` steps ``space`` (stepped once
+    before, nothing pending, as for ``settled_stepper``) and ``drive.command(vx, vy,
+    angle=None)`` sets the kinematic ``control`` body as ``geometry.Drive.command`` does,
+    both plain C calls to Chipmunk's functions, looked up by name
+    (``repro/worlds/_chipmunk_calls.pyx``). None where that module is not built, the fast
+    paths are off or its probe failed."""
+    calls = _calls_module()
+    if calls is None or not (_enabled and probe("direct step", _probe_step)
+                             and probe("C setters", _probe_setters)
+                             and probe("compiled Chipmunk calls", _probe_compiled_calls)):
+        return None
+    return calls.SpaceStep(space), calls.ControlDrive(control)
 
 
 def c_stepper(space: pymunk.Space) -> Callable[[float, int], None] | None:
     """``run(dt, n)``: ``n`` substeps of ``dt`` seconds of ``space`` (stepped once before),
-    called from C with no Python between them: the floor of the bare physics that a
-    benchmark compares a period against. None where the compiled module is not built or the
-    handles are not available."""
-    handles = chipmunk_handles(space, ())
-    try:
-        from repro.worlds._soccer_period import steps
-    except ImportError:  # pragma: no cover - make builds it
-        return None
-    if handles is None:
-        return None
-    return functools.partial(steps, handles.space, handles.step)
+    called from compiled code with no Python between them: the floor of the bare physics that
+    a benchmark compares a period against. None where the compiled calls are not available."""
+    calls = compiled_calls(space, space.static_body)
+    return None if calls is None else calls[0].steps
 
 
 # ---- static walls made with Chipmunk's own constructors -------------------------------------

@@ -3,24 +3,32 @@
 from __future__ import annotations
 
 import dataclasses
+import functools
+import importlib.machinery
+import importlib.util
 import itertools
 import math
+import types
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
 from repro.errors import ReproError
-from repro.worlds import fastpath, geometry
+from repro.worlds import fastpath, geometry, soccer_control
 from repro.worlds.base import Behavior, Command, Frame, Placement, Variable
 from repro.worlds.soccer_control import (  # noqa: F401 - the actions are part of this API
     ACTIONS,
+    APPROACH_BALL,
+    APPROACH_GOAL,
+    APPROACH_TEAMMATE,
     BALL_TO_GOAL,
     BALL_TO_TEAMMATE,
+    PASS,
+    SHOOT,
     TO_GOAL,
     TO_TEAMMATE,
-    SoccerControllers,
     angle_between,
-    compiled_period,
     wrap_angle,
 )
 
@@ -31,7 +39,6 @@ BEHAVIORS = (
     Behavior("shoot", ("d_b", "d_g", "theta_bg")),
     Behavior("pass", ("d_b", "d_r", "theta_br")),
 )
-APPROACH_BALL, APPROACH_GOAL, APPROACH_TEAMMATE, SHOOT, PASS = range(5)
 ACTORS = ("learner", "other")
 BALL_ACTIONS = ("push", "position")  # the two readings of the paper's ball actions
 
@@ -208,7 +215,7 @@ _MAY_BE_ZERO = {"elasticity", "surface_friction", "ball_mu", "observation_sigma"
                 "avoid_range", "ball_gap", "teammate_gap", "pass_gap", "collision_slop"}
 
 
-class SoccerWorld(SoccerControllers):
+class SoccerWorld:
     """Two omni-directional robots and a ball on a walled 6 x 4 m field with one goal.
 
     ## Description
@@ -331,18 +338,11 @@ class SoccerWorld(SoccerControllers):
             Variable("theta_bg", 0.0, math.pi, p.bins),
             Variable("theta_br", 0.0, math.pi, p.bins),
         )
-        self._gx, self._gy = (float(v) for v in p.goal_point)
-        # goal thresholds as squared centre distances (plain floats: checked every substep)
-        rr, rb = p.robot_radius, p.ball_radius
-        self._ball_d2 = (rr + rb + p.ball_gap) ** 2
-        self._goal_d2 = p.goal_radius**2
-        self._mate_d2 = (2.0 * rr + p.teammate_gap) ** 2
-        self._pass_d2 = (rr + rb + p.pass_gap) ** 2
-        self._box = (p.field_length, p.field_length + p.goal_depth, p.goal_low, p.goal_high)
-        # where a robot centre can be: the field shrunk by its radius and a margin
-        m = rr + p.wall_margin
-        self._free = (m, p.field_length - m, m, p.field_width - m)
-        self._position = p.ball_actions == "position"
+        # the controllers, goal predicates and state variables (soccer_control), compiled
+        # where that module is built and passed its probe
+        self._impl = rules_module()
+        self.rules = self._impl.SoccerRules(p, self.control_period)
+        self._reference_rules = self.rules if self._impl is reference_module() else None
         cells = [(x, y) for x in p.cell_x for y in p.cell_y]
         self._cells = tuple((float(x), float(y)) for x, y in cells)
 
@@ -353,38 +353,38 @@ class SoccerWorld(SoccerControllers):
         dx, dy = frame["demonstrator"]
         bx, by = frame["ball"]
         tx, ty = frame["teammate"]
-        return np.array(self._state_xy(float(dx), float(dy), float(bx), float(by),
-                                       float(tx), float(ty)))
-
-    def _state_xy(self, dx, dy, bx, by, tx, ty):
-        ubx, uby = bx - dx, by - dy
-        ugx, ugy = self._gx - dx, self._gy - dy
-        utx, uty = tx - dx, ty - dy
-        return (
-            math.hypot(ubx, uby),
-            math.hypot(ugx, ugy),
-            math.hypot(utx, uty),
-            angle_between(ubx, uby, ugx, ugy),
-            angle_between(ubx, uby, utx, uty),
-        )
+        return np.array(self.rules.state(float(dx), float(dy), float(bx), float(by),
+                                         float(tx), float(ty)))
 
     def goals(self, frame: Frame) -> np.ndarray:
         """Goal predicates of ``frame`` in ``behaviors`` order, bool array of shape (5,)."""
         dx, dy = frame["demonstrator"]
         bx, by = frame["ball"]
         tx, ty = frame["teammate"]
-        return np.array(self._goals_xy(float(dx), float(dy), float(bx), float(by),
-                                       float(tx), float(ty)))
+        return _FLAGS[self.rules.flags(float(dx), float(dy), float(bx), float(by),
+                                       float(tx), float(ty))].copy()
 
-    def _goals_xy(self, dx, dy, bx, by, tx, ty):
-        x0, x1, y0, y1 = self._box
-        return (
-            (bx - dx) ** 2 + (by - dy) ** 2 <= self._ball_d2,
-            (self._gx - dx) ** 2 + (self._gy - dy) ** 2 <= self._goal_d2,
-            (tx - dx) ** 2 + (ty - dy) ** 2 <= self._mate_d2,
-            x0 < bx <= x1 and y0 <= by <= y1,
-            (tx - bx) ** 2 + (ty - by) ** 2 <= self._pass_d2,
-        )
+    def behind_ball(self, frame: Frame, target: str) -> bool:
+        """Whether the actor of ``frame`` stands behind the ball for moving it to ``target``
+        (``"goal"`` or ``"teammate"``; ``SoccerRules.behind``)."""
+        if target not in ("goal", "teammate"):
+            raise ValueError(f"target must be 'goal' or 'teammate', got {target!r}")
+        px, py = (float(v) for v in frame["demonstrator"])
+        bx, by = (float(v) for v in frame["ball"])
+        ox, oy = (float(v) for v in frame["teammate"])
+        return self.rules.behind(px, py, bx, by, ox, oy, target == "goal")
+
+    def reference_rules(self):
+        """This world's ``SoccerRules`` from the interpreted module (the reference), for
+        episodes that cannot use the compiled period (the fast paths off)."""
+        if self._reference_rules is None:
+            self._reference_rules = reference_module().SoccerRules(self.params,
+                                                                   self.control_period)
+        return self._reference_rules
+
+    def __reduce__(self):
+        # rebuilt from its parameters (in a worker process: after that process's probe)
+        return type(self), (self.params,)
 
     # ---- starts ----------------------------------------------------------------------------
 
@@ -435,7 +435,7 @@ class SoccerWorld(SoccerControllers):
             return TO_TEAMMATE, phase
         if behavior in (SHOOT, PASS):
             shoot = behavior == SHOOT
-            if self._position and self.behind_ball(frame, "goal" if shoot else "teammate"):
+            if self.rules.position and self.behind_ball(frame, "goal" if shoot else "teammate"):
                 return (TO_GOAL if shoot else TO_TEAMMATE), phase
             return (BALL_TO_GOAL if shoot else BALL_TO_TEAMMATE), phase
         if behavior != APPROACH_BALL:
@@ -447,7 +447,7 @@ class SoccerWorld(SoccerControllers):
             tgx, tgy = self.params.shoot_target
             cost = []
             for target in ((tgx, tgy), (tx, ty)):
-                ux, uy = self._push_direction(bx, by, *target, dx, dy)
+                ux, uy = self.rules.push_direction(bx, by, *target, dx, dy)
                 # angle still to go round the ball to reach the staging point behind it
                 cost.append(abs(wrap_angle(math.atan2(-uy, -ux) - math.atan2(dy - by, dx - bx))))
             phase = 1 if cost[0] <= cost[1] else 2
@@ -497,7 +497,7 @@ class SoccerEpisode:
 
     ``space``, ``dt`` and ``substeps`` are public so a benchmark can time the bare physics."""
 
-    def __init__(self, world: SoccerWorld, placement: Placement, actor: str):
+    def __init__(self, world: SoccerWorld, placement: Placement, actor: str, module=None):
         p = world.params
         points = placement.points
         if len(points) != 3:
@@ -506,7 +506,6 @@ class SoccerEpisode:
         self.actor = actor
         self.dt = world.dt
         self.substeps = world.substeps
-        self._n = 0
         space = geometry.new_space(p.collision_slop, p.solver_iterations)
         self.space = space
         self._stepper = fastpath.stepper(space)
@@ -527,16 +526,25 @@ class SoccerEpisode:
         self.robot = self._drive.body  # the acting robot
         self.idle = self._idle_drive.body  # the robot standing still
         # live readings of the three positions (in place when the fast path is on)
-        self._views = va, vb, vc = tuple(
+        self._views = tuple(
             fastpath.position_view(b) for b in (self.robot, self.ball, self.idle))
-        self._angle = fastpath.angle_view(self.robot)
-        self._compiled = compiled_period(world, space, self.robot, self.ball, self.idle,
-                                         self._drive.control)
-        # the distance predicates |q - p|^2 <= d2 of step's inlined checks, by behavior
-        self._near = {APPROACH_BALL: (va, vb, world._ball_d2),
-                      APPROACH_GOAL: (va, (world._gx, world._gy), world._goal_d2),
-                      APPROACH_TEAMMATE: (va, vc, world._mate_d2),
-                      PASS: (vb, vc, world._pass_d2)}
+        angle = fastpath.angle_view(self.robot)
+        # The period: compiled where the world's rules are, every reading is in place and
+        # Chipmunk's calls are at hand as C calls; else the same code interpreted, through
+        # cffi. ``module`` (soccer_control or its reference) is the probe's choice.
+        if module is None:
+            module = world._impl
+        calls = None
+        if _is_compiled(module):
+            calls = fastpath.compiled_calls(space, self._drive.control)
+            if calls is None or not all(fastpath.is_fast(v) for v in (*self._views, angle)):
+                module, calls = reference_module(), None
+        if calls is None:
+            calls = types.SimpleNamespace(step=self._settled), self._drive
+        rules = (world.rules if module is world._impl else world.reference_rules()
+                 if module is reference_module() else module.SoccerRules(p, world.control_period))
+        self._period = module.SoccerPeriod(rules, self.substeps, self.dt, *self._views, angle,
+                                           self._stepper, *calls)
 
     @staticmethod
     def _build_walls(space, p) -> list:
@@ -555,7 +563,12 @@ class SoccerEpisode:
     @property
     def time(self) -> float:
         """Seconds simulated so far."""
-        return self._n * self.dt
+        return self._period.n * self.dt
+
+    @property
+    def compiled(self) -> bool:
+        """Whether this episode's period runs compiled (``soccer_control`` built by Cython)."""
+        return _is_compiled(type(self._period))
 
     def frame(self) -> Frame:
         """True positions now: the actor (``demonstrator``), ``ball``, the idle robot
@@ -564,109 +577,31 @@ class SoccerEpisode:
         return {"demonstrator": np.array(va, dtype=float), "ball": np.array(vb, dtype=float),
                 "teammate": np.array(vc, dtype=float)}
 
-    def _command(self, action: int | Command | None) -> None:
-        """Set the actor's drive for the period of ``action`` (its controller, computed once
-        from the positions at the start of the period)."""
-        w = self.world
-        if action is None:
-            self._drive.command(0.0, 0.0)
-        elif isinstance(action, Command):  # a person's drive: heading kept, speed capped
-            k = min(1.0, w.params.robot_speed / (math.hypot(action.vx, action.vy) or 1.0))
-            self._drive.command(action.vx * k, action.vy * k)
-        elif self._compiled is not None:
-            self._compiled.command(action)
-        else:
-            (px, py), (bx, by), (tx, ty) = self._views
-            vx, vy, heading = w._control(action, px, py, bx, by, tx, ty)
-            # the gear turns the shorter way: keep the commanded angle near the body's
-            angle = self._angle[0]
-            self._drive.command(vx, vy, angle + wrap_angle(heading - angle))
+    def _person(self, command: Command) -> None:
+        """A person's drive for the period: heading kept, speed capped."""
+        k = min(1.0, self.world.params.robot_speed / (math.hypot(command.vx, command.vy) or 1.0))
+        self._drive.command(command.vx * k, command.vy * k)
 
     def state(self) -> tuple[float, ...]:
         """The state variables now, the floats of ``world.state_vars(self.frame())`` as a
         tuple (read in place, no frame built)."""
-        if self._compiled is not None:
-            return self._compiled.state()
-        (px, py), (bx, by), (tx, ty) = self._views
-        return self.world._state_xy(px, py, bx, by, tx, ty)
+        return self._period.state()
 
     def advance(self, action: int | Command | None, goal: int) -> bool:
         """``step(action, stop_on=goal)`` checking only behavior ``goal``'s predicate: the same
         physics, the same substep to stop at; returns whether that predicate held at a
         substep of the period (the other flags are not computed)."""
-        if self._n and self._compiled is not None and not isinstance(action, Command):
-            hit, n = self._compiled.advance(action, goal)
-            self._n += n
-            return hit
-        self._command(action)
-        w = self.world
-        space_step, dt = self._settled if self._n else self._stepper, self.dt
-        n, hit = 0, False
-        if goal == SHOOT:
-            _, vb, _ = self._views
-            x0, x1, y0, y1 = w._box
-            for n in range(1, self.substeps + 1):  # noqa: B007 - n is the substeps run
-                space_step(dt)
-                bx, by = vb
-                if x0 < bx <= x1 and y0 <= by <= y1:
-                    hit = True
-                    break
-        else:
-            p, q, d2 = self._near[goal]
-            for n in range(1, self.substeps + 1):  # noqa: B007 - n is the substeps run
-                space_step(dt)
-                px, py = p
-                qx, qy = q
-                ex, ey = qx - px, qy - py
-                if ex * ex + ey * ey <= d2:
-                    hit = True
-                    break
-        self._n += n
-        return hit
+        if isinstance(action, Command):
+            self._person(action)
+            return self._period.run(goal)
+        return self._period.advance(action, goal)
 
     def step(self, action: int | Command | None, stop_on: int | None = None) -> np.ndarray:
         """One control period (see ``repro.worlds.base.Episode.step``)."""
-        if self._n and self._compiled is not None and not isinstance(action, Command):
-            flags, n = self._compiled.step(action, stop_on)
-            self._n += n
-            return _FLAGS[flags].copy()
-        w = self.world
-        self._command(action)
-        va, vb, vc = self._views
-        # The goal predicates of SoccerWorld._goals_xy, inlined (they run every substep) and
-        # kept as bits of one int: bit i is behavior i.
-        ball_d2, goal_d2, mate_d2, pass_d2 = w._ball_d2, w._goal_d2, w._mate_d2, w._pass_d2
-        gx, gy = w._gx, w._gy
-        x0, x1, y0, y1 = w._box
-        stop_bit = 0 if stop_on is None else 1 << stop_on
-        flags = 0
-        space_step, dt = self._settled if self._n else self._stepper, self.dt
-        n = 0
-        for n in range(1, self.substeps + 1):  # noqa: B007 - n is the substeps run
-            space_step(dt)
-            px, py = va
-            bx, by = vb
-            tx, ty = vc
-            f = 0
-            ex, ey = bx - px, by - py
-            if ex * ex + ey * ey <= ball_d2:
-                f = 1
-            ex, ey = gx - px, gy - py
-            if ex * ex + ey * ey <= goal_d2:
-                f |= 2
-            ex, ey = tx - px, ty - py
-            if ex * ex + ey * ey <= mate_d2:
-                f |= 4
-            if x0 < bx <= x1 and y0 <= by <= y1:
-                f |= 8
-            ex, ey = tx - bx, ty - by
-            if ex * ex + ey * ey <= pass_d2:
-                f |= 16
-            flags |= f
-            if f & stop_bit:
-                break
-        self._n += n
-        return _FLAGS[flags].copy()
+        if isinstance(action, Command):
+            self._person(action)
+            return _FLAGS[self._period.run_all(stop_on)].copy()
+        return _FLAGS[self._period.step(action, stop_on)].copy()
 
 
 _FLAGS = tuple(np.array([(k >> i) & 1 for i in range(len(BEHAVIORS))], dtype=bool)
@@ -676,3 +611,87 @@ _FLAGS = tuple(np.array([(k >> i) & 1 for i in range(len(BEHAVIORS))], dtype=boo
 def _check_actor(actor: str) -> None:
     if actor not in ACTORS:
         raise ValueError(f"actor must be 'learner' or 'other', got {actor!r}")
+
+
+# ---- which soccer_control runs --------------------------------------------------------------
+
+def _is_compiled(obj) -> bool:
+    """Whether ``obj`` (a module, or a class of one) is soccer_control compiled."""
+    name = getattr(obj, "__module__", None) if isinstance(obj, type) else obj.__name__
+    return name == soccer_control.__name__ and str(soccer_control.__file__).endswith(
+        tuple(importlib.machinery.EXTENSION_SUFFIXES))
+
+
+@functools.cache
+def reference_module():
+    """``soccer_control`` interpreted: the module itself where it is not compiled, else its
+    source file loaded once more as plain Python (the reference the probe compares with)."""
+    if not _is_compiled(soccer_control):
+        return soccer_control
+    path = Path(soccer_control.__file__).with_name("soccer_control.py")
+    spec = importlib.util.spec_from_file_location("repro.worlds._soccer_control_reference", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def rules_module():
+    """The ``soccer_control`` the worlds use: the compiled one where it is built, the fast
+    paths are on and its probe passed (``probe_compiled``, once per process); else the
+    reference. A failed probe warns once and the reference runs: the same results, slower."""
+    if (_is_compiled(soccer_control) and fastpath.enabled()
+            and fastpath.probe("compiled soccer period", probe_compiled)):
+        return soccer_control
+    return reference_module()
+
+
+def _bodies(episode) -> tuple:
+    """Every body's position, velocity, angle and spin (the robots, the ball, both control
+    bodies), as plain floats."""
+    bodies = (episode.robot, episode.ball, episode.idle, episode._drive.control,
+              episode._idle_drive.control)
+    return tuple((*b.position, *b.velocity, b.angle, b.angular_velocity) for b in bodies)
+
+
+def probe_compiled() -> None:
+    """The compiled ``soccer_control`` against its reference: whole episodes (8 seeded
+    placements, both ball readings, both actors, 40 periods each of seeded actions and goals
+    through ``advance`` and ``step``), every body the same double at every period, and every
+    flag, stopping substep and state variable; then the controllers alone on 300 seeded scenes
+    all over the field (the branches episodes seldom reach). Raises on any difference."""
+    ref = reference_module()
+    rng = np.random.default_rng(20261222)
+    for reading in BALL_ACTIONS:
+        world = SoccerWorld(SoccerParams(ball_actions=reading))
+        for k in range(8):
+            actor = ACTORS[k % 2]
+            place = world.random_placement(rng, actor)
+            fast = SoccerEpisode(world, place, actor, module=soccer_control)
+            slow = SoccerEpisode(world, place, actor, module=ref)
+            for period in range(40):
+                u = rng.random()
+                action = None if u < 0.05 else int(rng.integers(len(ACTIONS)))
+                goal = int(rng.integers(len(BEHAVIORS)))
+                if rng.random() < 0.5:
+                    got, want = fast.advance(action, goal), slow.advance(action, goal)
+                else:
+                    stop = None if rng.random() < 0.3 else goal
+                    got, want = (tuple(e.step(action, stop)) for e in (fast, slow))
+                if (got, fast.time, fast.state(), _bodies(fast)) != \
+                        (want, slow.time, slow.state(), _bodies(slow)):
+                    raise AssertionError(f"{reading}, placement {k}, period {period}: the "
+                                         "compiled period differs from its reference")
+        rules = soccer_control.SoccerRules(world.params, world.control_period)
+        twin = ref.SoccerRules(world.params, world.control_period)
+        p = world.params
+        for _ in range(300):
+            px, bx, tx = rng.uniform(-0.1, p.field_length + 0.1, 3)
+            py, by, ty = rng.uniform(-0.1, p.field_width + 0.1, 3)
+            if rng.random() < 0.3:  # the ball at the robot: the push and orbit branches
+                bx, by = px + rng.normal(0, 0.15), py + rng.normal(0, 0.15)
+            angle = rng.uniform(-7.0, 7.0)
+            for a in range(len(ACTIONS)):
+                scene = (a, px, py, bx, by, tx, ty, angle)
+                if rules.command(*scene) != twin.command(*scene):
+                    raise AssertionError(f"action {a} at {scene[1:7]}: the compiled "
+                                         "controller differs from its reference")

@@ -16,12 +16,15 @@ import pymunk
 from repro.errors import ReproError
 from repro.worlds import fastpath, geometry
 from repro.worlds.base import Behavior, Command, Frame, Placement, Variable
-from repro.worlds.tabletop_geometry import add, along, box_dist, detour, hits, in_areas
-
-try:  # built by the install where a C compiler is at hand (setup.py); else Python alone
-    from repro.worlds import _tabletop_period
-except ImportError:  # pragma: no cover - the tests require the build
-    _tabletop_period = None
+from repro.worlds.tabletop_geometry import (
+    add,
+    along,
+    box_dist,
+    detour,
+    hits,
+    in_area,
+    in_areas,
+)
 
 ACTIONS = ("reach_red", "reach_blue", "pull_to_magenta", "pull_to_cyan")
 REACH_RED, REACH_BLUE, PULL_TO_MAGENTA, PULL_TO_CYAN = range(4)
@@ -557,7 +560,6 @@ class TabletopEpisode:
         # live readings of the palm and box positions (in place when the fast path is on)
         self._views = tuple(fastpath.position_view(b) for b in (self._palm, *self._boxes))
         self._grasp: tuple[int, pymunk.PivotJoint] | None = None
-        self._compiled = compiled_period(world, self)
 
     def _palm_body(self, position):
         p = self.world.params
@@ -615,8 +617,6 @@ class TabletopEpisode:
     def state(self) -> tuple[float, ...]:
         """The state variables now, the floats of ``world.state_vars(self.frame())`` as a
         tuple (read in place, no frame built)."""
-        if self._compiled is not None:
-            return self._compiled.state()
         (px, py), (rx, ry), (bx, by) = self._views
         return self.world._state_xy(px, py, rx, ry, bx, by)
 
@@ -645,18 +645,6 @@ class TabletopEpisode:
         """The period of ``step``, checking at the substeps the boxes asked for (of those that
         can reach an area); returns the latched flags (f0, f1, f2, f3), those of a box not
         asked for left False unless its end-of-period check sets them."""
-        if self._n and self._compiled is not None and not isinstance(action, Command):
-            if action is not None:  # the grasp step of _target, in Python: it adds or
-                action = int(action)  # removes a pymunk joint
-                (px, py), red, blue = self._views
-                self._grasp_step(action, px, py, (tuple(red), tuple(blue)))
-            k, bits, violated = self._compiled.period(
-                action, -1 if self._grasp is None else self._grasp[0], stop_on, check_red,
-                check_blue)
-            self._n += k
-            self.time = self._n * self._dt
-            self.speed_bound_violations += violated
-            return _FLAG_BITS[bits]
         palm_at, red_at, blue_at = self._views
         px, py = palm_at
         rx, ry = r0 = tuple(red_at)  # copies: the views follow the bodies
@@ -664,14 +652,10 @@ class TabletopEpisode:
         self._drive.control.position = self._target(action, px, py, rx, ry, bx, by)
         # Goal checks every physics step, for each box that can reach an area this period (a box
         # farther than box_speed_bound * period from both cannot; verified below).
-        (mx, my), (cx, cy) = self._areas
+        magenta, cyan = self._areas
         w = self._watch  # half-side of an area grown by the reach of one period
-        watch_r = (abs(rx - mx) <= w and abs(ry - my) <= w) or (
-            abs(rx - cx) <= w and abs(ry - cy) <= w
-        )
-        watch_b = (abs(bx - mx) <= w and abs(by - my) <= w) or (
-            abs(bx - cx) <= w and abs(by - cy) <= w
-        )
+        watch_r = in_area(rx, ry, magenta, w) or in_area(rx, ry, cyan, w)
+        watch_b = in_area(bx, by, magenta, w) or in_area(bx, by, cyan, w)
         space_step, dt, n = self._settled if self._n else self._stepper, self._dt, self._substeps
         f0 = f1 = f2 = f3 = False
         g0 = g1 = g2 = g3 = False
@@ -687,13 +671,11 @@ class TabletopEpisode:
                 space_step(dt)
                 if check_r:
                     rx, ry = red_at
-                    g0 = abs(rx - mx) <= ha and abs(ry - my) <= ha
-                    g1 = abs(rx - cx) <= ha and abs(ry - cy) <= ha
+                    g0, g1 = in_area(rx, ry, magenta, ha), in_area(rx, ry, cyan, ha)
                     f0, f1 = f0 or g0, f1 or g1
                 if check_b:
                     bx, by = blue_at
-                    g2 = abs(bx - mx) <= ha and abs(by - my) <= ha
-                    g3 = abs(bx - cx) <= ha and abs(by - cy) <= ha
+                    g2, g3 = in_area(bx, by, magenta, ha), in_area(bx, by, cyan, ha)
                     f2, f3 = f2 or g2, f3 or g3
                 if stop_on is not None and (g0, g1, g2, g3)[stop_on]:
                     break
@@ -710,8 +692,7 @@ class TabletopEpisode:
                 # have crossed an area unchecked; its end position is still checked, and the
                 # episode counts the event so a study can report it rather than crash.
                 self.speed_bound_violations += 1
-                in_m = abs(x1 - mx) <= self._ha and abs(y1 - my) <= self._ha
-                in_c = abs(x1 - cx) <= self._ha and abs(y1 - cy) <= self._ha
+                in_m, in_c = in_area(x1, y1, magenta, self._ha), in_area(x1, y1, cyan, self._ha)
                 if i == 0:
                     f0, f1 = f0 or in_m, f1 or in_c
                 else:
@@ -810,75 +791,6 @@ class TabletopEpisode:
             return (gx, gy)
         lookahead = p.palm_speed * (p.control_period + 1.0 / p.servo_rate)
         return along(path, lookahead)
-
-
-_FLAG_BITS = tuple(tuple(bool(k >> i & 1) for i in range(4)) for k in range(16))
-
-
-# ---- the same period in C ------------------------------------------------------------------
-
-def period_constants(world: TabletopWorld) -> tuple[float, ...]:
-    """The numbers ``repro/worlds/_tabletop_period.c`` reads, in its ``C_*`` order (m, m/s,
-    s, 1/s)."""
-    p = world.params
-    (mx, my), (cx, cy) = world._areas
-    numbers = (p.palm_radius, p.table_width, p.table_depth, world._h, world._ha, mx, my, cx,
-               cy, world._ha + p.box_speed_bound * p.control_period, p.box_speed_bound,
-               p.detour_margin, p.palm_speed, p.control_period, p.servo_rate,
-               p.control_period / p.substeps)
-    return tuple(float(v) for v in numbers)
-
-
-def compiled_targets(world: TabletopWorld):
-    """The C servo targets of ``world`` alone (``.target(action, grasp, px, py, rx, ry, bx,
-    by) -> (x, y)``, no episode), or None where the module is not built."""
-    if _tabletop_period is None:
-        return None
-    return _tabletop_period.Period(period_constants(world), world.params.substeps, (0,) * 7,
-                                   0, None)
-
-
-def _probe_compiled(world: TabletopWorld) -> None:
-    """The C targets against ``_target`` (the reference) on 400 seeded scenes, palm and boxes
-    anywhere on the table (touching, overlapping, the other box in the way), every action,
-    with the grasp each pull takes: the same doubles, or the compiled period is not used."""
-    rng = np.random.default_rng(20261217)
-    p = world.params
-    c = compiled_targets(world)
-    episode = TabletopEpisode(world, world.evaluation_placements()[0], "learner")
-    for _ in range(400):
-        rx, bx = rng.uniform(0.0, p.table_width, 2)
-        ry, by = rng.uniform(0.0, p.table_depth, 2)
-        if rng.random() < 0.5:  # the palm at a box: contact, grasp and deep-overlap cases
-            ox, oy = (rx, ry) if rng.random() < 0.5 else (bx, by)
-            px, py = ox + rng.normal(0.0, 0.1), oy + rng.normal(0.0, 0.1)
-        else:
-            px, py = rng.uniform(0.0, p.table_width), rng.uniform(0.0, p.table_depth)
-        for action in range(len(ACTIONS)):
-            want = episode._target(action, px, py, rx, ry, bx, by)
-            grasp = -1 if episode._grasp is None else episode._grasp[0]
-            got = c.target(action, grasp, px, py, rx, ry, bx, by)
-            episode._release()
-            if got != want:
-                raise AssertionError(f"action {action} at {(px, py, rx, ry, bx, by)}: C gives "
-                                     f"{got}, Python {want}")
-
-
-def compiled_period(world: TabletopWorld, episode: TabletopEpisode):
-    """The C period of ``episode`` (``period(action, grasp, stop_on, check_red,
-    check_blue)``, ``state()``: the episode's ``_period`` after its grasp step and its
-    ``state``, the same doubles). None where the module is not built, a fast path it stands
-    on is off, or its probe failed: the episode then runs its Python code."""
-    if _tabletop_period is None or not fastpath.probe("compiled tabletop period",
-                                                      lambda: _probe_compiled(world)):
-        return None
-    bodies = (episode._palm, *episode._boxes, episode._drive.control)
-    h = fastpath.chipmunk_handles(episode.space, bodies)
-    if h is None:
-        return None
-    return _tabletop_period.Period(period_constants(world), world.params.substeps,
-                                   (h.space, *h.bodies, h.step, h.set_position),
-                                   h.position_offset, (episode.space, *bodies))
 
 
 def _check_actor(actor: str) -> None:

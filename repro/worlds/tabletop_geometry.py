@@ -1,7 +1,6 @@
 """The tabletop world's plain float geometry: distances to the axis-aligned boxes, the goal
 areas, and the palm's detour round the other box. Pure functions of floats (metres), no
-numpy and no physics: they run inside every rollout, and ``repro/worlds/_tabletop_period.c``
-mirrors them operation for operation."""
+numpy and no physics: they run inside every rollout."""
 
 from __future__ import annotations
 
@@ -20,17 +19,20 @@ def box_dist(px: float, py: float, bx: float, by: float, h: float) -> float:
     return math.hypot(dx, dy)
 
 
+def in_area(x, y, area, half) -> bool:
+    """Whether (x, y) lies in the axis-aligned square of half-side ``half`` centred at
+    ``area`` (edges included): the goal predicate of a box centre and an area."""
+    ax, ay = area
+    return abs(x - ax) <= half and abs(y - ay) <= half
+
+
 def in_areas(rx, ry, bx, by, areas, ha) -> tuple[bool, bool, bool, bool]:
     """The four goal predicates: red box centre (rx, ry) in the magenta, then the cyan area,
     then the blue box (bx, by) in each; ``areas`` the two area centres, ``ha`` their
     half-side."""
-    (mx, my), (cx, cy) = areas
-    return (
-        abs(rx - mx) <= ha and abs(ry - my) <= ha,
-        abs(rx - cx) <= ha and abs(ry - cy) <= ha,
-        abs(bx - mx) <= ha and abs(by - my) <= ha,
-        abs(bx - cx) <= ha and abs(by - cy) <= ha,
-    )
+    magenta, cyan = areas
+    return (in_area(rx, ry, magenta, ha), in_area(rx, ry, cyan, ha),
+            in_area(bx, by, magenta, ha), in_area(bx, by, cyan, ha))
 
 
 def hits(px, py, gx, gy, ox, oy, e) -> bool:
