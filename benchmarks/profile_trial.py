@@ -50,11 +50,11 @@ def breakdown(st: pstats.Stats) -> list[tuple[str, float]]:
     rows = [
         # its state() is in the state row, with the Python call around it
         ("compiled period (C: controller, substeps, goal checks)",
-         _own(st, lambda k: "_period.Period" in k[2] and "'state'" not in k[2])),
+         _own(st, lambda k: "soccer_control.SoccerPeriod" in k[2] and "'state'" not in k[2])),
         ("physics (Chipmunk's step and its wrapper)",
          _own(st, lambda k: "cpSpaceStep" in k[2]) + _own(st, _in("fastpath.py", "step"))
          + _own(st, _in("pymunk/space.py", "step"))),
-        ("controllers", _cum(st, _in("worlds/soccer_control.py", "_control"))
+        ("controllers", _cum(st, _in("worlds/soccer_control.py", "command"))
          + _cum(st, _in("worlds/soccer.py", "expert_action"))
          + _cum(st, _in("worlds/tabletop.py", "_target"))),
         ("macro-step rest (substep loop, goal checks, command)",
@@ -127,7 +127,7 @@ def report(st: pstats.Stats) -> None:
     # for the count.
     steps = [(v[0], v[2]) for k, v in st.stats.items() if "cpSpaceStep" in k[2]]
     calls, seconds = sum(c for c, _ in steps), sum(t for _, t in steps)
-    compiled = sum(v[2] for k, v in st.stats.items() if "_period.Period" in k[2])
+    compiled = sum(v[2] for k, v in st.stats.items() if "soccer_control.SoccerPeriod" in k[2])
     if calls:
         print(f"Chipmunk substeps: {calls} in {seconds:.2f} s of C, "
               f"{1e6 * seconds / calls:.2f} us each "

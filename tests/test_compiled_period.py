@@ -270,3 +270,20 @@ def test_the_compiled_chipmunk_calls_are_wired_by_name_and_type():
     assert set(_chipmunk_calls.SIGNATURES) == {"cpSpaceStep", "cpBodySetVelocity",
                                                "cpBodySetAngle"}
     fastpath._probe_compiled_calls()  # raises on any difference from cffi's calls
+
+
+def test_a_chipmunk_function_of_another_type_is_refused(monkeypatch):
+    # wired by name and C type: a signature other than the declared one is an error at
+    # construction (the probe's failure), never a call through the wrong type
+    import pymunk
+
+    from repro.worlds import _chipmunk_calls
+
+    space = pymunk.Space()
+    _chipmunk_calls.SpaceStep(space).step(0.01)  # the real signature passes
+    monkeypatch.setitem(_chipmunk_calls.SIGNATURES, "cpSpaceStep", "void(*)(struct cpSpace *)")
+    with pytest.raises(TypeError, match="cpSpaceStep is void"):
+        _chipmunk_calls.SpaceStep(space)
+    monkeypatch.setitem(_chipmunk_calls.SIGNATURES, "cpBodySetAngle", "void(*)(double)")
+    with pytest.raises(TypeError, match="cpBodySetAngle"):
+        _chipmunk_calls.ControlDrive(pymunk.Body(body_type=pymunk.Body.KINEMATIC))
