@@ -90,9 +90,10 @@ def test_models_reload_and_recognize(run_dir, tmp_path):
 
 
 def test_plot_redraws_from_the_csvs_alone(run_dir, tmp_path):
+    """The tables and the resolved protocol they are checked against; no trial, no model."""
     copy = tmp_path / "copy"
     copy.mkdir()
-    for name in ("metrics.csv", "traces.csv"):
+    for name in ("metrics.csv", "traces.csv", "protocol.yaml"):
         shutil.copy(run_dir / name, copy / name)
     result = invoke("plot", copy)
     assert result.exit_code == 0, result.output
@@ -182,10 +183,10 @@ def test_manifest_keeps_the_record_of_every_run(run_dir, protocol_file, tmp_path
     shutil.copytree(run_dir, out)
     first = json.loads((out / "manifest.json").read_text())
     assert len(first["runs"]) == 1 and first["runs"][0]["trials_run"] == 4
-    assert invoke("run", protocol_file, "--out", out, "--quiet", "--no-plots").exit_code == 0
+    result = invoke("run", protocol_file, "--out", out, "--quiet", "--no-plots")
+    assert result.exit_code == 0 and "nothing to run" in result.output, result.output
     second = json.loads((out / "manifest.json").read_text())
-    assert [r["trials_run"] for r in second["runs"]] == [4, 0]  # the resume ran nothing
-    assert second["runs"][0] == first["runs"][0]
+    assert second == first  # a rerun that computed nothing adds no run
 
 
 def test_a_lone_trial_on_two_workers_gives_the_same_bytes(protocol_file, tmp_path):

@@ -19,12 +19,38 @@ from __future__ import annotations
 import numpy as np
 
 from repro.learning.planning import MAX_SWEEPS, segment_starts
+from repro.registry import Registry
 from repro.schema import TIE_TOL
 
+# How observation enters a model-based module's planning; a saved module records its
+# backup's name here and its constructor's arguments (``params()``).
+BACKUPS = Registry("backup")
 ETA_COUNTS = ("transition", "pair", "state")
 MAX_GATE_ROUNDS = 5
 
 
+def q_row(module, s: int, staying, successor_value) -> np.ndarray:
+    """(A,) ``Q(s, a) = sum_s' P(s'|s,a) [R(s') + gamma v(s')]`` over the counted successors
+    of every tried pair, ``v = successor_value(dst, cnt, n_pair)`` ((k,) arrays of a pair's
+    successors, their counts and the pair's count); an untried pair by the module's
+    ``untried`` rule: 0, or ``R(s) + gamma * staying()`` (the pair modelled as staying in
+    ``s``). Zeros at the goal state."""
+    q = np.zeros(module.n_actions)
+    if s == module.goal:
+        return q
+    R, g = module.reward_model, module.gamma
+    untried_q = 0.0 if module.untried == "zero" else R[s] + g * staying()
+    for a in range(module.n_actions):
+        succ = module.successors(s, a)
+        if succ is None:
+            q[a] = untried_q
+            continue
+        dst, cnt, n_pair = succ
+        q[a] = np.dot(cnt / n_pair, R[dst] + g * successor_value(dst, cnt, n_pair))
+    return q
+
+
+@BACKUPS.register("paper")
 class PaperBackup:
     """The paper's rule: ``Q(s,a) = sum_s' P(s'|s,a) [R(s') + gamma V'(s')]`` with
     ``V'(s') = max(V(s'), eta^n V^o(s'))``.
@@ -37,8 +63,6 @@ class PaperBackup:
     Untried pairs follow the module's ``untried`` rule: ``"zero"``, or ``"self_loop"``
     ``R(s) + gamma * max(V(s), V^o(s))``.
     """
-
-    name = "paper"
 
     def __init__(self, eta: float = 0.9, eta_count: str = "transition"):
         if eta_count not in ETA_COUNTS:
@@ -124,21 +148,10 @@ class PaperBackup:
 
     def q_values(self, module, s: int) -> np.ndarray:
         """(A,) ``Q(s, .)`` from ``module.V``; zeros at the goal state."""
+        V, Vo = module.V, module.observed_value
         s = int(s)
-        q = np.zeros(module.n_actions)
-        if s == module.goal:
-            return q
-        R, V, Vo, g = module.reward_model, module.V, module.observed_value, module.gamma
-        untried_q = 0.0 if module.untried == "zero" else R[s] + g * max(V[s], Vo[s])
-        for a in range(module.n_actions):
-            succ = module.successors(s, a)
-            if succ is None:
-                q[a] = untried_q
-                continue
-            dst, cnt, n_pair = succ
-            vp = np.maximum(V[dst], self._successor_weights(module, dst, cnt, n_pair))
-            q[a] = np.dot(cnt / n_pair, R[dst] + g * vp)
-        return q
+        return q_row(module, s, lambda: max(V[s], Vo[s]), lambda dst, cnt, n_pair: np.maximum(
+            V[dst], self._successor_weights(module, dst, cnt, n_pair)))
 
     def recognition_values(self, module, states) -> np.ndarray:
         """(T,) ``max(V(s), eta^n V^o(s))``, n = own transitions from ``s``; ``R(goal)`` at
@@ -172,6 +185,7 @@ def dirichlet_mean_sd(prob: np.ndarray, values: np.ndarray, starts: np.ndarray,
     return mean, np.sqrt(var)
 
 
+@BACKUPS.register("implicit_imitation")
 class ImplicitImitationBackup:
     """Price & Boutilier's augmented Bellman backup with confidence testing (JAIR 2003, sec. 4).
 
@@ -223,8 +237,6 @@ class ImplicitImitationBackup:
         c: confidence multiplier (``c >= 0``; 0 turns the gate into a plain comparison of
             means).
     """
-
-    name = "implicit_imitation"
 
     def __init__(self, c: float = 1.0):
         if not c >= 0.0:
@@ -339,32 +351,11 @@ class ImplicitImitationBackup:
     def q_values(self, module, s: int) -> np.ndarray:
         """(A,) own ``Q_o(s, .)`` with the augmented ``V``; untried pairs by the module's
         ``untried`` rule; zeros at the goal state."""
+        V = module.V
         s = int(s)
-        q = np.zeros(module.n_actions)
-        if s == module.goal:
-            return q
-        R, V, g = module.reward_model, module.V, module.gamma
-        untried_q = 0.0 if module.untried == "zero" else R[s] + g * V[s]
-        for a in range(module.n_actions):
-            succ = module.successors(s, a)
-            if succ is None:
-                q[a] = untried_q
-                continue
-            dst, cnt, n_pair = succ
-            q[a] = np.dot(cnt / n_pair, R[dst] + g * V[dst])
-        return q
+        return q_row(module, s, lambda: V[s], lambda dst, cnt, n_pair: V[dst])
 
     def recognition_values(self, module, states) -> np.ndarray:
         """(T,) the augmented ``V(s)``; ``R(goal)`` at the goal state."""
         s = np.asarray(states, dtype=np.int64)
         return np.where(s == module.goal, module.reward_model[module.goal], module.V[s])
-
-
-BACKUPS = {PaperBackup.name: PaperBackup, ImplicitImitationBackup.name: ImplicitImitationBackup}
-
-
-def make_backup(name: str, params: dict):
-    """A backup by its ``name`` and ``params()``; ``ValueError`` for an unknown name."""
-    if name not in BACKUPS:
-        raise ValueError(f"unknown backup {name!r}; known: {sorted(BACKUPS)}")
-    return BACKUPS[name](**params)

@@ -9,7 +9,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from repro.schema import RELIABILITY_DECIMALS, TIE_TOL
+from repro.registry import Registry
+from repro.schema import RECOGNITION_THRESHOLD, RELIABILITY_DECIMALS, TIE_TOL
+
+RECOGNIZERS = Registry("recognition.method")  # the protocol's recognition.method
 
 
 def reliability(values, beta: float = 0.1, g0: float = 0.5) -> np.ndarray:
@@ -41,7 +44,7 @@ def reliability(values, beta: float = 0.1, g0: float = 0.5) -> np.ndarray:
     return g
 
 
-def period_rate(g, threshold: float = 0.7) -> float:
+def period_rate(g, threshold: float = RECOGNITION_THRESHOLD) -> float:
     """Fraction of the steps t = 1 .. T-1 with ``g[t] > threshold`` (strictly); 0.0 if T < 2.
 
     Args:
@@ -64,6 +67,8 @@ def time_above(g, threshold: float, dt: float) -> float:
     return float(np.count_nonzero(g[1:] > threshold)) * float(dt)
 
 
+@RECOGNIZERS.register("value_rise", help="the paper's reliability g: up by beta while the "
+                      "value read rises, down while it falls (section II-C)")
 class ValueRise:
     """The paper's recognizer behind one interface with ``InversePlanning``: each module's
     reliability ``g`` of its own ``V'`` along the demonstration (``reliability``).

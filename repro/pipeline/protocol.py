@@ -32,7 +32,8 @@ from pydantic import (
     model_validator,
 )
 
-from repro.errors import ReproError
+from repro.errors import ReproError, ReproErrors
+from repro.schema import RECOGNITION_THRESHOLD
 
 MAX_BYTES = 1 << 20  # a protocol is a page of settings; anything larger is a mistake
 MAX_DEPTH = 12
@@ -84,6 +85,7 @@ LearnerKind = Annotated[str, _member_of("repro.learning.learners:LEARNER_KINDS")
 ObservationRule = Annotated[str, _member_of("repro.learning.observation:OBSERVATION_RULES")]
 RecognitionMethod = Annotated[str, _member_of("repro.learning.recognizers:RECOGNIZERS")]
 ValueReading = Annotated[str, _member_of("repro.learning.recognizers:VALUE_READINGS")]
+AnswerRule = Annotated[str, _member_of("repro.learning.answers:ANSWERS")]
 
 
 class QLearningSpec(_Model):
@@ -170,15 +172,20 @@ class RecognitionSpec(_Model):
     value: ValueReading = Field(
         "interpolated", description="the value a module reads at the demonstrator's state: "
         "interpolated between bin centres, or of its bin (binned)")
-    beta: float = Field(0.1, gt=0, le=1, description="step of the reliability g (value_rise)")
-    g0: float = Field(0.5, ge=0, le=1, description="g at the first step (value_rise)")
-    threshold: float = Field(0.7, ge=0, le=1,
+    beta: float = Field(0.1, gt=0, le=1, description="step of the reliability g (value_rise, "
+                        "action_matching)")
+    g0: float = Field(0.5, ge=0, le=1, description="g at the first step (value_rise, "
+                      "action_matching)")
+    threshold: float = Field(RECOGNITION_THRESHOLD, ge=0, le=1,
                              description="a behavior is recognized while g is above this")
     inverse_planning: InversePlanningSpec = Field(default_factory=InversePlanningSpec)
+    answer: AnswerRule = Field(
+        "rewarded", description="the rule that names one behavior per demonstration "
+        "(repro recognize, repro play, repro answers): rewarded, period_rate or final")
 
     def options(self, method: str) -> dict[str, Any]:
         """Settings of recognizer ``method``."""
-        if method == "value_rise":
+        if method in ("value_rise", "action_matching"):
             return {"beta": self.beta, "g0": self.g0}
         return {"inverse_planning": self.inverse_planning}[method].model_dump()
 
@@ -199,8 +206,9 @@ class ObservationSpec(_Model):
     demonstrations_sha256: str | None = Field(
         None, description="content hash of the demonstration file, filled in when loaded")
     attribution_cutoff: float = Field(
-        0.7, ge=0, le=1, description="a watched trajectory teaches a module that did not see "
-        "its goal reached when the module's recognition period rate on it is at least this")
+        RECOGNITION_THRESHOLD, ge=0, le=1, description="a watched trajectory teaches a module "
+        "that did not see its goal reached when the module's recognition period rate on it "
+        "is at least this")
 
 
 class EvaluationSpec(_Model):
@@ -220,20 +228,26 @@ class EvaluationSpec(_Model):
 
 
 class Phase(_Model):
-    """One phase of a condition's loop: ``{learn: N}`` or ``{observe: N}``."""
+    """One phase of a condition's loop: ``{learn: N}`` or ``{observe: N}``; with ``once: true``
+    (``{observe: 10, once: true}``) it runs in the first pass of the loop only (watch first,
+    then learn: the paper's section III-D)."""
 
     kind: Literal["learn", "observe"]
     episodes: int = Field(ge=1, le=100000)
+    once: bool = Field(False, description="run in the first pass of the loop only")
 
     @model_validator(mode="before")
     @classmethod
     def _from_mapping(cls, v: Any) -> Any:
-        if isinstance(v, Mapping) and len(v) == 1 and next(iter(v)) in ("learn", "observe"):
-            kind, n = next(iter(v.items()))
-            return {"kind": kind, "episodes": n}
-        if isinstance(v, Mapping) and set(v) <= {"kind", "episodes"}:
-            return v
-        raise ValueError("a phase is a mapping with one key, 'learn: N' or 'observe: N'")
+        if isinstance(v, Mapping):
+            kinds = [k for k in v if k in ("learn", "observe")]
+            if len(kinds) == 1 and set(v) <= {kinds[0], "once"}:
+                return {"kind": kinds[0], "episodes": v[kinds[0]],
+                        **({"once": v["once"]} if "once" in v else {})}
+            if set(v) <= {"kind", "episodes", "once"}:
+                return v
+        raise ValueError("a phase is a mapping with one key, 'learn: N' or 'observe: N' "
+                         "(and optionally 'once: true')")
 
 
 def _default_conditions() -> dict[str, tuple[Phase, ...]]:
@@ -311,6 +325,9 @@ class Protocol(_Model):
         for cname, phases in self.conditions.items():
             if not phases:
                 raise _KeyError(f"conditions.{cname}", "a condition needs at least one phase")
+            if all(p.once for p in phases):
+                raise _KeyError(f"conditions.{cname}", "every phase is 'once: true'; the loop "
+                                "needs a phase that repeats")
             if not all(c.isalnum() or c in "_-" for c in cname):
                 raise _KeyError(f"conditions.{cname}", "condition names are letters, digits, _ -")
         return self
@@ -343,7 +360,9 @@ class Protocol(_Model):
         """The resolved protocol as plain data (lists, dicts), every default filled in."""
         data = self.model_dump(mode="json")
         data["conditions"] = {
-            c: [{p["kind"]: p["episodes"]} for p in phases]
+            # `once` is written only where true, so protocols without it keep their identity
+            c: [{p["kind"]: p["episodes"], **({"once": True} if p["once"] else {})}
+                for p in phases]
             for c, phases in data["conditions"].items()
         }
         return data
@@ -362,6 +381,9 @@ class Protocol(_Model):
         data.pop("seeds")
         # A recorded file is identified by its content, not by where it lies.
         data["observation"].pop("demonstrations")
+        # The answer rule names demonstrations for a reader (repro recognize, play, answers);
+        # no trial row depends on it.
+        data["recognition"].pop("answer")
         data["repro_version"] = __version__
         text = json.dumps(data, sort_keys=True, separators=(",", ":"))
         return hashlib.sha256(text.encode()).hexdigest()[:16]
@@ -490,33 +512,96 @@ def _validate(data: Any, where: str, lines: dict, origin: dict | None = None) ->
     try:
         return Protocol.model_validate(data)
     except ValidationError as exc:
-        err = exc.errors()[0]
-        loc = tuple(str(p) for p in err["loc"] if not str(p).startswith("function-"))
-        loc = tuple(p for p in loc if p not in ("int", "dict[str,int]", "literal['all']"))
-        msg = err["msg"]
-        if len(loc) == 4 and loc[0] == "conditions" and loc[3] == "episodes":
-            # the user wrote the phase as `{learn: N}` or `{observe: N}`: name that key
-            with contextlib.suppress(LookupError, TypeError, ValueError, AttributeError):
-                phase = data["conditions"][loc[1]][int(loc[2])]
-                if isinstance(phase, Mapping) and len(phase) == 1:
-                    loc = (*loc[:3], str(next(iter(phase))))
-        inner = err.get("ctx", {}).get("error")
-        if isinstance(inner, _KeyError):
-            loc, msg = tuple(inner.key.split(".")), inner.message
-        elif err["type"] == "extra_forbidden":
-            msg = "unknown key"
-        elif err["type"] == "missing":
-            msg = "required key is missing"
-        elif "input" in err and err["type"] != "value_error":
-            msg = f"{msg} (got {_short(err['input'])})"
-        msg = msg.removeprefix("Value error, ")
-        raise ReproError(msg, place(loc), ".".join(loc) or None) from None
+        faults = [_fault(err, data, place) for err in exc.errors()[:MAX_FAULTS]]
+        faults.sort(key=_line_of)  # top to bottom of the file; --set faults first
+        raise (ReproErrors(faults) if len(faults) > 1 else faults[0]) from None
     except _KeyError as exc:
         loc = tuple(exc.key.split("."))
         raise ReproError(exc.message, place(loc), exc.key) from None
     except ReproError as exc:  # from the world: an unknown or meaningless world parameter
         loc = ("world", "params", *(exc.key.split(".") if exc.key else ()))
-        raise ReproError(exc.message, place(loc), ".".join(loc)) from None
+        message = exc.message
+        if message.startswith("unknown parameter(s)"):
+            message += _world_param_hint(data)
+        raise ReproError(message, place(loc), ".".join(loc)) from None
+
+
+MAX_FAULTS = 20  # one pass lists this many faults at most
+
+
+def _fault(err: dict, data: dict, place) -> ReproError:
+    """One pydantic error as ``FILE:LINE: key.path: what is wrong``, with the closest known
+    key or value when the fault is a misspelling."""
+    loc = tuple(str(p) for p in err["loc"] if not str(p).startswith("function-"))
+    loc = tuple(p for p in loc if p not in ("int", "dict[str,int]", "literal['all']"))
+    msg = err["msg"]
+    if len(loc) == 4 and loc[0] == "conditions" and loc[3] == "episodes":
+        # the user wrote the phase as `{learn: N}` or `{observe: N}`: name that key
+        with contextlib.suppress(LookupError, TypeError, ValueError, AttributeError):
+            phase = data["conditions"][loc[1]][int(loc[2])]
+            kinds = [k for k in phase if k in ("learn", "observe")] if isinstance(
+                phase, Mapping) else []
+            if len(kinds) == 1:
+                loc = (*loc[:3], str(kinds[0]))
+    inner = err.get("ctx", {}).get("error")
+    if isinstance(inner, _KeyError):
+        loc, msg = tuple(inner.key.split(".")), inner.message
+    elif err["type"] == "extra_forbidden":
+        msg = "unknown key" + _did_you_mean(loc[-1], _known_keys(loc[:-1]))
+    elif err["type"] == "missing":
+        msg = "required key is missing"
+    elif "input" in err and err["type"] != "value_error":
+        msg = f"{msg} (got {_short(err['input'])})"
+    msg = msg.removeprefix("Value error, ")
+    known = re.search(r"unknown [\w ]+? '([^']*)'.*?\(known: ([^)]*)\)", msg)
+    if known:
+        msg += _did_you_mean(known.group(1), known.group(2).split(", "))
+    return ReproError(msg, place(loc), ".".join(loc) or None)
+
+
+def _line_of(fault: ReproError) -> int:
+    found = re.search(r":(\d+)$", fault.where or "")
+    return int(found.group(1)) if found else 0
+
+
+def _did_you_mean(typed: str, known: Sequence[str]) -> str:
+    import difflib
+
+    close = difflib.get_close_matches(typed, list(known), n=1, cutoff=0.6)
+    return f"; did you mean {close[0]!r}?" if close else ""
+
+
+def _known_keys(path: tuple[str, ...]) -> list[str]:
+    """The keys the protocol allows at ``path`` (a mapping of the schema), else none."""
+    import typing
+
+    model: Any = Protocol
+    for part in path:
+        field = model.model_fields.get(part)
+        inner = [a for a in (field.annotation, *typing.get_args(field.annotation))
+                 if isinstance(a, type) and issubclass(a, BaseModel)] if field else []
+        if not inner:
+            return []
+        model = inner[0]
+    return list(model.model_fields)
+
+
+def _world_param_hint(data: dict) -> str:
+    """``did you mean`` for the unknown world parameters of ``data`` that are near a known one."""
+    import dataclasses
+    import difflib
+
+    from repro.worlds import world_class
+
+    with contextlib.suppress(LookupError, TypeError, AttributeError, ReproError):
+        fields = [f.name for f in dataclasses.fields(world_class(data["world"]["name"]).Params)]
+        hints = []
+        for key in data["world"].get("params", {}):
+            close = difflib.get_close_matches(key, fields, n=1, cutoff=0.6)
+            if key not in fields and close:
+                hints.append(f"{close[0]!r} for {key!r}")
+        return f"; did you mean {', '.join(hints)}?" if hints else ""
+    return ""
 
 
 def _short(value: Any) -> str:
