@@ -28,7 +28,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
-TESTS = ["tests/test_trial_behavior.py"]
+TESTS = ["tests/pipeline/test_trial_behavior.py"]
 TRIAL = "repro/experiment/trial.py"
 EVALUATION = "repro/experiment/evaluation.py"
 COMPONENTS = "repro/experiment/components.py"

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import yaml
 from click.testing import CliRunner
-from tinyprotocols import tiny_soccer
+from support.tinyprotocols import tiny_soccer
 
 from repro.cli import main
 from repro.experiment.protocol import protocol_from_data

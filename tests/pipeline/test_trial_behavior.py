@@ -1,6 +1,6 @@
 """Behavior tests of the trial loop through ``run_trial`` itself.
 
-They run real trials on the registered ``grid`` test world (tests/gridworld_world.py), whose
+They run real trials on the registered ``grid`` test world (tests/support/gridworld_world.py), whose
 journal records every episode the trial ran, and check the loop against what really happened in
 the world: every own transition reaches every module, the practised behavior cycles, actions are
 held until the practised module's state changes, exploration follows epsilon, the expert shows
@@ -18,9 +18,9 @@ from __future__ import annotations
 
 import copy
 
-import gridworld_world as gw
 import numpy as np
 import pytest
+from support import gridworld_world as gw
 
 from repro.experiment import seeds
 from repro.experiment.protocol import protocol_from_data
@@ -512,3 +512,4 @@ def test_learning_course_replays_the_trial_and_finds_the_first_paid_episode(tmp_
     with open(out / "metrics.csv") as fh:
         points = sorted({int(r["episode"]) for r in csv.DictReader(fh)} - {0})
     assert sorted({r["episode"] for r in rows}) == points
+

@@ -13,11 +13,11 @@ from pathlib import Path
 import numpy as np
 import pymunk
 import pytest
-from tinyprotocols import tiny_soccer
+from support.tinyprotocols import tiny_soccer
 
 from repro.worlds import fastpath, make_world
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 TINY_TABLETOP = """\
 name: tiny-tabletop

@@ -22,7 +22,7 @@ from repro.learning import Quantizer
 from repro.worlds import advancer, make_world, state_reader
 from repro.worlds.base import Placement
 
-ROOT = __import__("pathlib").Path(__file__).resolve().parents[1]
+ROOT = __import__("pathlib").Path(__file__).resolve().parents[2]
 WORLDS = ("soccer", "tabletop")
 
 

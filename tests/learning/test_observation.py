@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from gridworld import Grid
+from support.gridworld import Grid
 
 from repro.learning import (
     BehaviorModule,

@@ -99,7 +99,7 @@ def test_implicit_imitation_self_loop_untried_reads_augmented_value():
 
 
 def hand_module(backup=None, **kw):
-    """The data of tests/test_learning_planning.py::hand_module: states 0..3 (+ goal 4); own
+    """The data of tests/learning/test_planning.py::hand_module: states 0..3 (+ goal 4); own
     (0, a0) -> 1 twice, -> 2 once, (1, a1) -> 3 once; observed 1 -> 2 -> goal."""
     m = BehaviorModule("b", (0,), Quantizer([0], [4], [4]), 2, gamma=0.9, untried="zero",
                        tol=1e-13, backup=backup, **kw)

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 import yaml
-from tinyprotocols import tiny_soccer
+from support.tinyprotocols import tiny_soccer
 
 from repro.experiment.protocol import protocol_from_data
 from repro.experiment.trial import run_trial

@@ -11,7 +11,7 @@ import time
 from pathlib import Path
 
 import pytest
-from tinyprotocols import tiny_soccer
+from support.tinyprotocols import tiny_soccer
 
 TINY = tiny_soccer(episodes=12, seeds=3)
 OUTPUTS = ("metrics.csv", "summary.csv", "traces.csv", "summary.md")

@@ -10,7 +10,7 @@ import shutil
 import numpy as np
 import pytest
 from click.testing import CliRunner
-from tinyprotocols import tiny_soccer
+from support.tinyprotocols import tiny_soccer
 
 from repro.cli import main
 

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 REDUCED = ("--episodes 2 --seeds 1 --jobs 1 --quiet --no-plots --set evaluation.placements=4 "
            "--set evaluation.steps=20 --set learner.episode_steps=20")
 TABLES = ("metrics.csv", "summary.csv", "traces.csv")

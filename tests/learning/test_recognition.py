@@ -2,9 +2,9 @@
 
 import numpy as np
 import pytest
-from gridworld import DOWN, LEFT, Grid
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from support.gridworld import DOWN, LEFT, Grid
 
 from repro.learning import period_rate, reliability, time_above
 
