@@ -2,9 +2,10 @@
 
 ``tests/`` is on ``sys.path`` (pytest's rootdir-style import of this conftest), so the helpers
 in ``tests/support/`` import as ``support.*``. Importing ``support.gridworld_world`` registers
-the ``grid`` world, so any test may run a trial on it by name.
+the ``grid`` world and ``support.corridor_world`` the ``corridor``, so any test may run a
+trial on them by name.
 """
 
 from __future__ import annotations
 
-from support import gridworld_world  # noqa: F401  (registers the ``grid`` world)
+from support import corridor_world, gridworld_world  # noqa: F401  (register the test worlds)

@@ -188,6 +188,14 @@ BREAKAGES = [
         Edit(COMPONENTS, "cutoff=protocol.observation.attribution_cutoff",
              "cutoff=protocol.recognition.threshold"),
     ),
+    # -- the one a later review found passing the whole suite -------------------------------------
+    breakage(
+        "other_goals_only_at_hold_end",
+        "another module's goal is recorded only when it still holds at the end of a hold, not "
+        "when it held at some substep of it",
+        Edit(TRIAL, "learner.update(s, action, x, latched[cols])",
+             "learner.update(s, action, x, now[cols])"),
+    ),
 ]
 
 

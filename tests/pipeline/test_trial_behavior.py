@@ -513,3 +513,31 @@ def test_learning_course_replays_the_trial_and_finds_the_first_paid_episode(tmp_
         points = sorted({int(r["episode"]) for r in csv.DictReader(fh)} - {0})
     assert sorted({r["episode"] for r in rows}) == points
 
+
+# -- a goal passed through inside one hold --------------------------------------------------------
+CORRIDOR = {
+    "name": "corridor", "world": {"name": "corridor"},
+    "conditions": {"self": [{"learn": 1}], "observation": [{"observe": 1}, {"learn": 1}]},
+    "evaluation": {"demonstrations": 1},
+    "observation": {"expert_noise": 0.0},
+    "episodes": 4, "seeds": 1,
+}
+
+
+def test_a_goal_held_at_a_substep_of_another_modules_hold_is_recorded():
+    # The corridor (tests/support/corridor_world.py): every start is column 1, one action
+    # (right), and both modules have one state (0) besides their goal (1). Episodes 0 and 2
+    # practise gate: one hold of 2 periods ends at the gate (3); end records 0 -> 0. Episodes 1
+    # and 3 practise end: one hold of 6 periods runs through the gate to column 7; gate's goal
+    # held at the hold's second substep, not at its end, and the gate module must still record
+    # its goal (paper: rewards are paid on the step a goal holds).
+    result, protocol, journal = trial(CORRIDOR, "self")
+    episodes = learning_episodes(journal)
+    assert [[c for _, c, _ in ep["steps"]] for ep in episodes] == [
+        [(2, 0), (3, 0)], [(2, 0), (3, 0), (4, 0), (5, 0), (6, 0), (7, 0)]] * 2
+    assert recorded(result.models, "gate") == {(0, 0, 1): 4}
+    assert recorded(result.models, "end") == {(0, 0, 1): 2, (0, 0, 0): 2}
+    # V(0) by hand: gate always reaches its goal (1); end half the time, else stays:
+    # V = 0.5 * 1 + 0.5 * 0.9 * V, so V = 0.5 / 0.55.
+    assert module(result.models, "gate").V[0] == pytest.approx(1.0, abs=1e-6)
+    assert module(result.models, "end").V[0] == pytest.approx(0.5 / 0.55, abs=1e-6)

@@ -49,6 +49,7 @@ class GridWorld:
     name = "grid"
     frame_keys = ("agent",)
     actions = ("up", "down", "left", "right")
+    moves = MOVES  # (dx, dy) of each action
 
     @dataclass(frozen=True)
     class Params:
@@ -128,7 +129,7 @@ class GridEpisode:
 
     def step(self, action: int | None, stop_on: int | None = None) -> np.ndarray:
         if action is not None:
-            dx, dy = MOVES[action]
+            dx, dy = self.world.moves[action]
             self.pos = (min(max(self.pos[0] + dx, 0), self.world.width - 1),
                         min(max(self.pos[1] + dy, 0), self.world.height - 1))
         self.time += self.world.control_period
