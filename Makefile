@@ -4,7 +4,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: venv test lint demo reproduce ablations investigation baselines model-free bench clean
+.PHONY: venv test test-fast mutation lint demo reproduce ablations investigation baselines model-free bench clean
 
 # The venv is rebuilt when missing or when pyproject.toml, setup.py or a C file (the worlds'
 # compiled periods, built into the source tree by the editable install) changed.
@@ -18,6 +18,12 @@ venv: $(STAMP)
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q
+
+# The learning core, the protocol schema, the analysis and the trial loop on the grid world, in
+# well under a minute: everything but the tests marked slow (CLI subprocesses, process pools,
+# Dask, pygame, whole studies, the golden trials of the real worlds).
+test-fast: $(STAMP)
+	$(BIN)/python -m pytest -q -m "not slow"
 
 # The quick protocols end to end, really computed, into the git-ignored $(DEMO_DIR)/ (the
 # clone's tracked files stay as they were); then each table is compared byte for byte with the

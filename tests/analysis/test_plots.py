@@ -37,6 +37,7 @@ def make_results(path, traces=True, protocol="world:\n  name: soccer\n"):
     return path
 
 
+@pytest.mark.slow
 def test_plot_all_writes_every_figure(tmp_path):
     results = make_results(tmp_path / "run")
     paths = plot_all(results)
@@ -54,6 +55,7 @@ def test_plot_all_writes_every_figure(tmp_path):
     assert all(p.read_bytes() == first[p] for p in paths)  # PNG and PDF: no dates, no versions
 
 
+@pytest.mark.slow
 def test_plot_all_without_traces_or_protocol(tmp_path):
     results = make_results(tmp_path / "run", traces=False, protocol=None)
     paths = plot_all(results)

@@ -1,8 +1,11 @@
 """The planning benchmark runs and its sparse and dense answers agree (no timing asserted)."""
 
+import pytest
+
 from repro.bench.planning import planning_benchmark
 
 
+@pytest.mark.slow
 def test_planning_benchmark_smoke():
     out = planning_benchmark(repeats=1, transitions=2000)
     assert out["states"] == 1332 and out["actions"] == 4

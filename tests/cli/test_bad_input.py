@@ -189,6 +189,7 @@ yaml_text = st.one_of(
 
 @settings(max_examples=1500, deadline=None,
           suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
+@pytest.mark.slow
 @given(text=yaml_text)
 def test_loader_returns_a_protocol_or_raises_its_own_error(tmp_path, text):
     path = tmp_path / "fuzz.yaml"

@@ -13,6 +13,8 @@ from pathlib import Path
 
 import pytest
 
+pytestmark = pytest.mark.slow  # out of make test-fast (see the Makefile)
+
 ROOT = Path(__file__).resolve().parents[2]
 REDUCED = ("--episodes 2 --seeds 1 --jobs 1 --quiet --no-plots --set evaluation.placements=4 "
            "--set evaluation.steps=20 --set learner.episode_steps=20")

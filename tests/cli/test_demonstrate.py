@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 
+import pytest
 from click.testing import CliRunner
 
 from repro.cli import main
@@ -35,6 +36,7 @@ def test_unknown_behavior_is_one_line(tmp_path):
     assert not (tmp_path / "x.jsonl").exists()
 
 
+@pytest.mark.slow
 def test_gif_of_the_first_demonstration(tmp_path):
     gif = tmp_path / "d.gif"
     result = run("demonstrate", "soccer", "approach_goal", "--out", tmp_path / "d.jsonl",

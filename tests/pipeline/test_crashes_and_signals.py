@@ -13,6 +13,8 @@ from pathlib import Path
 import pytest
 from support.tinyprotocols import tiny_soccer
 
+pytestmark = pytest.mark.slow  # out of make test-fast (see the Makefile)
+
 TINY = tiny_soccer(episodes=12, seeds=3)
 OUTPUTS = ("metrics.csv", "summary.csv", "traces.csv", "summary.md")
 

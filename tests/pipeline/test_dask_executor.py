@@ -20,6 +20,8 @@ from repro.experiment.protocol import protocol_from_data  # noqa: E402
 from repro.experiment.runner import ResultsDir, run_protocol  # noqa: E402
 from repro.experiment.trial import run_trial  # noqa: E402
 
+pytestmark = pytest.mark.slow  # out of make test-fast (see the Makefile)
+
 DATA = {
     "name": "tiny-dask", "world": {"name": "soccer"}, "behaviors": ["approach_goal", "shoot"],
     "conditions": {"self": [{"learn": 3}], "observation": [{"observe": 1}, {"learn": 2}]},

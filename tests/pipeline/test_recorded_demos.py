@@ -76,6 +76,7 @@ def test_the_file_is_read_relative_to_the_protocol_and_hashed(demo_file):
         demo_file.write_text("\n".join(lines) + "\n")
 
 
+@pytest.mark.slow
 def test_watching_a_recorded_file_teaches_the_far_behaviors(demo_file, tmp_path):
     out = tmp_path / "run"
     result = invoke("run", demo_file.parent / "protocol.yaml", "--out", out, "--jobs", 1,

@@ -14,6 +14,8 @@ from support.tinyprotocols import tiny_soccer
 
 from repro.cli import main
 
+pytestmark = pytest.mark.slow  # out of make test-fast (see the Makefile)
+
 TINY = tiny_soccer(episodes=6, seeds=2)
 
 METRIC_COLUMNS = ["condition", "seed", "episode", "own_episodes", "behavior", "success_rate",

@@ -22,6 +22,8 @@ from repro.worlds import Command, demofile, make_world  # noqa: E402
 from repro.worlds.expert import demonstrate  # noqa: E402
 from repro.worlds.render import RecognitionPanel, save_panel_gif, save_panel_png  # noqa: E402
 
+pytestmark = pytest.mark.slow  # out of make test-fast (see the Makefile)
+
 ROOT = Path(__file__).resolve().parents[2]
 SOCCER_MODELS = ROOT / "results" / "soccer" / "models" / "observation-seed0.npz"
 

@@ -5,9 +5,12 @@ from __future__ import annotations
 import csv
 
 import numpy as np
+import pytest
 from click.testing import CliRunner
 
 from repro.cli import main
+
+pytestmark = pytest.mark.slow  # out of make test-fast (see the Makefile)
 
 BASE = """\
 name: tiny

@@ -10,6 +10,8 @@ from click.testing import CliRunner
 
 from repro.cli import main
 
+pytestmark = pytest.mark.slow  # out of make test-fast (see the Makefile)
+
 BASE = """\
 name: tinyb
 world: {name: tabletop}

@@ -17,6 +17,8 @@ from support.tinyprotocols import tiny_soccer
 
 from repro.worlds import fastpath, make_world
 
+pytestmark = pytest.mark.slow  # out of make test-fast (see the Makefile)
+
 ROOT = Path(__file__).resolve().parents[2]
 
 TINY_TABLETOP = """\
