@@ -234,3 +234,26 @@ def test_successor_terms_and_the_share_observation_decides_by_hand():
     assert weight == pytest.approx(0.359375) and decided == pytest.approx(0.5)
     # The same entries plan V: the backup of (1, a0) uses eta^n V^o(1) = 0.5 over V(1) = 0.2.
     np.testing.assert_allclose(m.q_values(1), [0.9 * 0.5])
+
+
+def test_the_share_observation_decides_counts_ties_and_unobserved_successors_by_hand():
+    # hand_module's entries, eta^n = 0.9^N[s,a,s']: (0,a0)->1 p 2/3, eta^n 0.81, V^o 0.9;
+    # (0,a0)->2 p 1/3, eta^n 0.9, V^o 1; (1,a1)->3 p 1, eta^n 0.9, V^o 0. Planned V is 0 on
+    # 1, 2 and 3 (rule zero: nothing pays there but the observed value in the backup of 0).
+    m = hand_module(PaperBackup(0.9, "transition"))
+    m.plan()
+    np.testing.assert_allclose(m.V[1:4], 0.0, atol=1e-15)
+    weight, decided = m.backup.observation_share(m)
+    # eta^n over the entries with V^o > 0 only (3 has none): (2/3 0.81 + 1/3 0.9) / 1.
+    assert weight == pytest.approx(0.84)
+    # Observation decides where eta^n V^o > V strictly: entries to 1 and 2, not the tie 0 = 0
+    # at 3: 1 of the 2 units of pair probability.
+    assert decided == pytest.approx(0.5)
+
+
+def test_the_share_observation_decides_on_one_entry_and_on_none():
+    m = chain_module(PaperBackup(eta=0.5))
+    assert all(np.isnan(m.backup.observation_share(m)))  # an empty model
+    m.record(0, 0, 1)  # one entry, probability 1, and nothing observed: V^o = 0 there
+    weight, decided = m.backup.observation_share(m)
+    assert np.isnan(weight) and decided == 0.0

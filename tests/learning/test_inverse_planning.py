@@ -139,3 +139,14 @@ def test_skipped_repeats_by_hand():
     np.testing.assert_allclose(skipped, [[0.5, 0.5, 0.8, 0.75], [0.5, 0.5, 0.2, 0.25]])
     with pytest.raises(ValueError, match="repeats"):
         InversePlanning(repeats="drop")
+
+
+def test_value_rise_params_are_its_constructor_keywords():
+    rec = ValueRise(beta=0.25, g0=0.75)
+    assert rec.params() == {"beta": 0.25, "g0": 0.75}
+    assert ValueRise(**rec.params()).params() == rec.params()
+
+
+def test_inverse_planning_params_are_its_constructor_keywords():
+    rec = InversePlanning(beta=2.0, switch=0.25, floor=0.5, repeats="skip")
+    assert rec.params() == {"beta": 2.0, "switch": 0.25, "floor": 0.5, "repeats": "skip"}

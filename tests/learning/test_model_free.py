@@ -207,3 +207,14 @@ def test_acting_and_errors():
         module_class("sarsa")
     states = m.project(np.array([[0.5], [3.2]]), np.array([False, True]))
     np.testing.assert_array_equal(states, [0, m.goal])
+
+
+@pytest.mark.parametrize("cls, extra", [(QLearningModule, {}),
+                                        (DynaQModule, {"planning_steps": 3})])
+def test_a_state_dict_keeps_every_non_default_parameter(cls, extra):
+    m = cls("b", (0,), Quantizer([0], [3], [3]), 2, gamma=0.5, alpha=0.3, tol=1e-5, **extra)
+    m.record(0, 1, 2)
+    r = module_class(cls.kind).from_state_dict(m.state_dict())
+    assert (r.gamma, r.alpha, r.tol) == (0.5, 0.3, 1e-5)
+    for k, v in extra.items():
+        assert getattr(r, k) == v

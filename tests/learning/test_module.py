@@ -95,3 +95,11 @@ def test_bad_options_raise():
         line_module(untried="optimistic")
     with pytest.raises(ValueError):
         line_module().record(0, 3, 1)
+
+
+def test_a_state_dict_keeps_every_non_default_parameter():
+    m = BehaviorModule("b", (1,), Quantizer([0], [3], [3]), 2, gamma=0.5, eta=0.7,
+                       eta_count="pair", untried="zero", tol=1e-5)
+    m.record(0, 1, 2)
+    r = BehaviorModule.from_state_dict(m.state_dict())
+    assert (r.gamma, r.eta, r.eta_count, r.untried, r.tol) == (0.5, 0.7, "pair", "zero", 1e-5)

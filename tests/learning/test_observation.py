@@ -130,3 +130,22 @@ def test_watching_demonstrations_speeds_up_learning():
     # ...and a sign test: watched strictly better in >= 14 of 20 pairs (ties count against;
     # P(>= 14 of 20) = 0.058 under a fair coin, and ties make it stricter)
     assert np.sum(watched < alone) >= 14, (alone, watched)
+
+
+def test_the_labelled_rule_attributes_by_label_or_by_goal():
+    from repro.learning.observation import ImplicitImitationRule, LabelledRule
+    from repro.learning.recognition import ValueRise
+
+    grid = Grid(3, 3)
+    modules = [BehaviorModule(n, (0, 1), grid.quantizer(), 4) for n in ("a", "b")]
+    history = ObservationHistory()
+    x = np.zeros((2, 2))
+    history.add(x, np.array([[False, False], [False, False]]), "a")  # labelled a, no goal
+    history.add(x, np.array([[False, False], [True, False]]), "b")  # labelled b, reaches a's
+    history.add(x, np.array([[False, False], [False, False]]), "c")  # neither
+    got = LabelledRule().attribute(history, modules, ValueRise(), cutoff=0.0)
+    assert got == [[0, 1], [1]]
+    # The implicit-imitation rule's default confidence is one standard deviation, and it
+    # reaches the modules as their backup.
+    options = ImplicitImitationRule().module_options()
+    assert list(options) == ["backup"] and options["backup"].c == 1.0

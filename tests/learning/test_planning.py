@@ -208,3 +208,54 @@ def test_chain_counts_by_hand():
     assert all(len(a) == 0 for a in chain_counts([[1]], 3, 2))
     with pytest.raises(ValueError):
         chain_counts([[0, 3]], 3, 2)
+
+
+# -- where the sweeps stop ---------------------------------------------------------------------
+# One state that stays put or ends with probability 1/2 each, paid 1 on staying, gamma = 1/2:
+# V_{k+1} = 1/2 (1 + V_k / 2) from V_0 = 0 gives 1/2, 5/8, 21/32 (changes 1/2, 1/8, 1/32, all
+# exact in binary), then 85/128; the fixed point is 2/3.
+HALF_STAY_P = np.array([[0.5, 0.5], [0.0, 0.0]])
+HALF_STAY_R = np.array([1.0, 0.0])
+
+
+def test_the_chain_sweeps_stop_at_the_first_change_within_tol():
+    assert evaluate_chain(HALF_STAY_P, HALF_STAY_R, 0.5, tol=1 / 32)[0] == 21 / 32
+    assert evaluate_chain(HALF_STAY_P, HALF_STAY_R, 0.5, tol=1 / 64)[0] == 85 / 128
+    V = evaluate_chain_sparse(np.array([0, 0]), np.array([0, 1]), np.array([3, 3]),
+                              HALF_STAY_R, 0.5, tol=1 / 32)
+    assert V.tolist() == [21 / 32, 0.0]
+
+
+def test_value_iteration_stops_within_tol_and_starts_from_v0():
+    P = HALF_STAY_P[None]  # one action
+    # Sweeps until the change is 1/32 (V = 21/32), then Q is one more backup of that V.
+    V, Q = value_iteration(P, HALF_STAY_R, 0.5, tol=1 / 32)
+    assert V[0] == 85 / 128 and Q[0, 0] == 85 / 128
+    # From V0 = 2/3, the fixed point: the first sweep changes nothing.
+    V, _ = value_iteration(P, HALF_STAY_R, 0.5, tol=1e-3, V0=[2 / 3, 0.0])
+    assert V[0] == pytest.approx(2 / 3, abs=1e-15)
+
+
+def test_an_empty_model_has_empty_values():
+    V, Q = value_iteration(np.zeros((2, 0, 0)), np.zeros(0), 0.9)
+    assert V.shape == (0,) and Q.shape == (0, 2)
+    assert evaluate_chain(np.zeros((0, 0)), np.zeros(0), 0.9).shape == (0,)
+
+
+@pytest.mark.parametrize("untried", ["zero", "self_loop"])
+def test_the_dense_model_is_the_counted_model_by_hand(untried):
+    # A three-state chain: 0 and 1, then the goal (2). Own: (0, a0) -> 1 twice, -> goal once;
+    # (1, a1) -> goal once. Untried: (0, a1) and (1, a0).
+    m = BehaviorModule("b", (0,), Quantizer([0], [2], [2]), 2, gamma=0.9, untried=untried)
+    for s, a, d in ((0, 0, 1), (0, 0, 1), (0, 0, m.goal), (1, 1, m.goal)):
+        m.record(s, a, d)
+    P, R = m.dense_model()
+    expected = np.zeros((2, 3, 3))
+    expected[0, 0, 1], expected[0, 0, 2], expected[1, 1, 2] = 2 / 3, 1 / 3, 1.0
+    if untried == "self_loop":
+        expected[1, 0, 0] = expected[0, 1, 1] = 1.0
+    np.testing.assert_allclose(P, expected, atol=1e-15)
+    np.testing.assert_array_equal(R, [0.0, 0.0, 1.0])
+    # And value iteration on it is what the module plans.
+    m.plan()
+    np.testing.assert_allclose(value_iteration(P, R, 0.9)[0], m.V, atol=1e-9)
