@@ -25,6 +25,15 @@ test: $(STAMP)
 test-fast: $(STAMP)
 	$(BIN)/python -m pytest -q -m "not slow"
 
+# Mutation testing of the learning core and the trial pipeline ([tool.mutmut] in pyproject.toml)
+# against the fast tests, then the score per module (tests/mutation/README.md). mutmut works in
+# the git-ignored mutants/ and keeps its verdicts there, so a rerun checks only what changed.
+# Not part of make test: about an hour on 2 cores.
+mutation: $(STAMP)
+	$(BIN)/python -m pip install --quiet -e '.[mutation]'
+	$(BIN)/mutmut run --max-children 2
+	$(BIN)/python tests/mutation/score.py
+
 # The quick protocols end to end, really computed, into the git-ignored $(DEMO_DIR)/ (the
 # clone's tracked files stay as they were); then each table is compared byte for byte with the
 # committed results/<name>/. DEMO_ARGS passes options to `repro run` (the tests use it to run
