@@ -149,3 +149,15 @@ def test_the_labelled_rule_attributes_by_label_or_by_goal():
     # reaches the modules as their backup.
     options = ImplicitImitationRule().module_options()
     assert list(options) == ["backup"] and options["backup"].c == 1.0
+
+
+def test_the_learner_keeps_the_label_of_what_it_watched():
+    from repro.learning.learners import Learner
+    from repro.learning.observation import LabelledRule
+    from repro.learning.recognition import ValueRise
+
+    grid = Grid(3, 3)
+    learner = Learner([BehaviorModule("a", (0, 1), grid.quantizer(), 4)], LabelledRule(),
+                      ValueRise())
+    learner.observe(np.zeros((2, 2)), np.zeros((2, 1), bool), "a")
+    assert learner.history.labels == ["a"]
