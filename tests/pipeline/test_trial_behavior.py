@@ -541,3 +541,40 @@ def test_a_goal_held_at_a_substep_of_another_modules_hold_is_recorded():
     # V = 0.5 * 1 + 0.5 * 0.9 * V, so V = 0.5 / 0.55.
     assert module(result.models, "gate").V[0] == pytest.approx(1.0, abs=1e-6)
     assert module(result.models, "end").V[0] == pytest.approx(0.5 / 0.55, abs=1e-6)
+
+
+def test_evaluation_points_by_hand():
+    from repro.experiment.trial import evaluation_points
+
+    data = {**GRID, "conditions": {"self": [{"learn": 15}],
+                                   "observation": [{"observe": 5}, {"learn": 10}]},
+            "episodes": 32}
+    protocol = protocol_from_data(data)
+    # At 0, after each loop of 15 episodes, and where the episodes end (a partial loop: 2 of
+    # the 5 observed episodes, no learning).
+    assert evaluation_points(protocol, "self") == [(0, 0), (15, 15), (30, 30), (32, 32)]
+    assert evaluation_points(protocol, "observation") == [(0, 0), (15, 10), (30, 20), (32, 20)]
+
+
+@pytest.mark.parametrize("plan_every", ["step", "episode"])
+def test_the_learner_counts_untried_decisions_and_plans_when_told(plan_every):
+    from repro.experiment.components import build_learner
+    from repro.experiment.evaluation import EvaluationSetup
+
+    protocol = protocol_from_data({**GRID, "learner": {"plan_every": plan_every}})
+    setup = EvaluationSetup(protocol, 0)
+    learner = build_learner(protocol, setup, np.random.default_rng(0))
+    rng = np.random.default_rng(1)
+    x = np.array([1.5, 0.5])  # cell (1, 0): no goal holds
+    s = learner.states(x, np.zeros(3, bool))
+    for _ in range(3):  # nothing tried yet: every decision is an untried action
+        learner.act(0, s, 0.0, rng)
+    assert (learner.decisions, learner.untried_decisions) == (3, 3)
+    # One step left into column 0, west's goal: with plan_every step west's value of (1, 0)
+    # is planned at once (gamma * 0 + R(goal) = 1 by the step's own model), else only at the
+    # episode's end.
+    learner.update(s, gw.LEFT, np.array([0.5, 0.5]), np.array([True, False, False]))
+    west = learner.modules[0]
+    assert west.V[s[0]] == (1.0 if plan_every == "step" else 0.0)
+    learner.end_episode()
+    assert west.V[s[0]] == 1.0
