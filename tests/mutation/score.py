@@ -8,8 +8,9 @@ Run from the repository root after ``mutmut run`` (``make mutation`` does both):
 A mutant counts as killed when a test failed or timed out on it; ``survived`` and ``no tests``
 (no fast test covers the mutated function) count against the score; a mutant listed in the
 README's table of equivalent mutants (a line ``| `name` | reason |``) is left out of the
-denominator. Prints one row per module and the survivors not yet dealt with; exit status 1 if
-any is left.
+denominator, and so is one mutmut has not checked yet (an interrupted run): the score is
+killed / (checked - equivalent), and the ``checked`` column says how much of a module ran.
+Prints one row per module and the survivors not yet dealt with; exit status 1 if any is left.
 """
 
 from __future__ import annotations
@@ -50,6 +51,9 @@ def main(argv: list[str]) -> int:
     for name, st in sorted(status.items()):
         row = table[module_of(name)]
         row["mutants"] += 1
+        if st == "not checked":
+            continue
+        row["checked"] += 1
         if name in equivalent:
             row["equivalent"] += 1
         elif st in KILLED:
@@ -57,27 +61,29 @@ def main(argv: list[str]) -> int:
         else:
             row[st.replace(" ", "_")] += 1
             left.append(f"{name}: {st}")
-    print("| module | mutants | killed | equivalent | survived | no tests | other | score |")
-    print("|---|---:|---:|---:|---:|---:|---:|---:|")
+    print("| module | mutants | checked | killed | equivalent | survived | no tests | other "
+          "| score |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|")
     total = Counter()
     for module in sorted(table):
         row = table[module]
         total.update(row)
         print(line(module, row))
     print(line("**all**", total))
-    stale = sorted(set(equivalent) - set(status))
+    stale = sorted(n for n in equivalent if status.get(n, "not checked") == "not checked")
     if stale:
-        print("\nlisted as equivalent but not among the mutants:\n  " + "\n  ".join(stale))
+        print("\nlisted as equivalent but not checked in this run:\n  " + "\n  ".join(stale))
     if left:
         print(f"\n{len(left)} not killed and not listed as equivalent:\n  " + "\n  ".join(left))
     return 1 if left else 0
 
 
 def line(module: str, row: Counter) -> str:
-    counted = row["mutants"] - row["equivalent"]
+    counted = row["checked"] - row["equivalent"]
     other = counted - row["killed"] - row["survived"] - row["no_tests"]
     score = f"{100 * row['killed'] / counted:.1f}%" if counted else "-"
-    return (f"| {module} | {row['mutants']} | {row['killed']} | {row['equivalent']} | "
+    return (f"| {module} | {row['mutants']} | {row['checked']} | {row['killed']} | "
+            f"{row['equivalent']} | "
             f"{row['survived']} | {row['no_tests']} | {other} | {score} |")
 
 
