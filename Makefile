@@ -4,7 +4,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: venv test lint demo reproduce ablations investigation baselines model-free bench clean
+.PHONY: venv test test-fast mutation lint demo reproduce ablations investigation baselines model-free bench clean
 
 # The venv is rebuilt when missing or when pyproject.toml, setup.py or a file Cython compiles
 # (soccer_control.py with its .pxd, _chipmunk_calls.pyx: built into the source tree by the
@@ -19,6 +19,21 @@ venv: $(STAMP)
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q
+
+# The learning core, the protocol schema, the analysis and the trial loop on the grid world, in
+# well under a minute: everything but the tests marked slow (CLI subprocesses, process pools,
+# Dask, pygame, whole studies, the golden trials of the real worlds).
+test-fast: $(STAMP)
+	$(BIN)/python -m pytest -q -m "not slow"
+
+# Mutation testing of the learning core and the trial pipeline ([tool.mutmut] in pyproject.toml)
+# against the fast tests, then the score per module (tests/mutation/README.md). mutmut works in
+# the git-ignored mutants/ and keeps its verdicts there, so a rerun checks only what changed.
+# Not part of make test: about an hour on 2 cores.
+mutation: $(STAMP)
+	$(BIN)/python -m pip install --quiet -e '.[mutation]'
+	$(BIN)/mutmut run --max-children 2
+	$(BIN)/python tests/mutation/score.py
 
 # The quick protocols end to end, really computed, into the git-ignored $(DEMO_DIR)/ (the
 # clone's tracked files stay as they were); then each table is compared byte for byte with the

@@ -28,7 +28,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
-TESTS = ["tests/test_trial_behavior.py"]
+TESTS = ["tests/pipeline/test_trial_behavior.py"]
 TRIAL = "repro/pipeline/trial.py"
 EVALUATION = "repro/pipeline/evaluation.py"
 COMPONENTS = "repro/pipeline/components.py"
@@ -187,6 +187,14 @@ BREAKAGES = [
         "observation.attribution_cutoff",
         Edit(COMPONENTS, "cutoff=protocol.observation.attribution_cutoff",
              "cutoff=protocol.recognition.threshold"),
+    ),
+    # -- the one a later review found passing the whole suite -------------------------------------
+    breakage(
+        "other_goals_only_at_hold_end",
+        "another module's goal is recorded only when it still holds at the end of a hold, not "
+        "when it held at some substep of it",
+        Edit(TRIAL, "learner.update(s, action, x, latched[cols])",
+             "learner.update(s, action, x, now[cols])"),
     ),
 ]
 
