@@ -44,24 +44,25 @@ demo: $(STAMP)
 	  fi; \
 	done
 
-# The paper-scale study (10 seeds x 2 conditions x 300 episodes, every placement), both worlds.
+# The paper-scale study (10 seeds x 2 conditions x 300 episodes, every placement), both worlds,
+# into the committed results/ folders (`repro run` alone writes the git-ignored runs/).
 reproduce: $(STAMP)
-	$(BIN)/repro run protocols/soccer.yaml
-	$(BIN)/repro run protocols/soccer-push.yaml
-	$(BIN)/repro run protocols/tabletop.yaml
+	$(BIN)/repro run protocols/soccer.yaml --out results/soccer
+	$(BIN)/repro run protocols/soccer-push.yaml --out results/soccer-push
+	$(BIN)/repro run protocols/tabletop.yaml --out results/tabletop
 	@echo
 	@echo "Results: results/soccer/, results/soccer-push/, results/tabletop/ (summary.md, figures/)"
 
 # Readings of the paper side by side, and sensitivity to eta and to the observation share
 # (reduced scale: 5 seeds per condition; see protocols/ablations/*.yaml).
 ablations: $(STAMP)
-	$(BIN)/repro ablate protocols/ablations/soccer.yaml
-	$(BIN)/repro ablate protocols/ablations/tabletop.yaml
-	$(BIN)/repro ablate protocols/ablations/soccer-eta.yaml
-	$(BIN)/repro ablate protocols/ablations/soccer-share.yaml
-	$(BIN)/repro ablate protocols/ablations/tabletop-share.yaml
-	$(BIN)/repro ablate protocols/ablations/soccer-readings.yaml
-	$(BIN)/repro ablate protocols/ablations/tabletop-readings.yaml
+	$(BIN)/repro ablate protocols/ablations/soccer.yaml --out results/ablations/soccer
+	$(BIN)/repro ablate protocols/ablations/tabletop.yaml --out results/ablations/tabletop
+	$(BIN)/repro ablate protocols/ablations/soccer-eta.yaml --out results/ablations/soccer-eta
+	$(BIN)/repro ablate protocols/ablations/soccer-share.yaml --out results/ablations/soccer-share
+	$(BIN)/repro ablate protocols/ablations/tabletop-share.yaml --out results/ablations/tabletop-share
+	$(BIN)/repro ablate protocols/ablations/soccer-readings.yaml --out results/ablations/soccer-readings
+	$(BIN)/repro ablate protocols/ablations/tabletop-readings.yaml --out results/ablations/tabletop-readings
 
 # The mechanism measurements of results/README.md, on the paper-scale results (after
 # `make reproduce` and `make ablations`): observation's advantage against task difficulty in

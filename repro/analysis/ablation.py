@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from repro.analysis.claims import seed_aucs
+from repro.analysis.claims import auc_interval_name, seed_aucs
 from repro.analysis.stats import rng_for, seed_difference_ci
 from repro.analysis.tables import behaviors_of, read_metrics, world_name
 from repro.fileio import atomic_write_text, csv_text
@@ -19,15 +19,19 @@ TREATMENT, CONTROL = "observation", "self"
 
 
 def advantage(rows: Sequence[dict], behavior: str, axis: str, metric: str = "success_rate",
-              treatment: str = TREATMENT, control: str = CONTROL) -> tuple[float, float, float]:
+              treatment: str = TREATMENT, control: str = CONTROL,
+              world: str | None = None) -> tuple[float, float, float]:
     """AUC of ``metric`` for ``behavior``, treatment minus control, on ``axis``: (mean
-    difference, 95% bootstrap low, high) over seeds, paired by seed (``seed_difference_ci``)."""
+    difference, 95% bootstrap low, high) over seeds, paired by seed (``seed_difference_ci``).
+    For observation - self in a world with claims the interval is the claims table's own."""
     a = seed_aucs(rows, metric, behavior, treatment, axis, control)
     b = seed_aucs(rows, metric, behavior, control, axis, control)
     if not a or not b:
         return math.nan, math.nan, math.nan
+    name = (auc_interval_name(world or "", metric, behavior, axis)
+            if (treatment, control) == (TREATMENT, CONTROL) else None)
     lo, hi = seed_difference_ci(
-        a, b, rng_for(f"ablation|{behavior}|{axis}|{metric}|{treatment}|{control}"))
+        a, b, rng_for(name or f"ablation|{behavior}|{axis}|{metric}|{treatment}|{control}"))
     return float(np.mean(list(a.values())) - np.mean(list(b.values()))), float(lo), float(hi)
 
 
@@ -75,13 +79,14 @@ def ablation_rows(out: Path, variants: Mapping[str, Sequence[str]]) -> list[dict
     rows_out = []
     for name, overrides in variants.items():
         rows = read_metrics(out / name / "metrics.csv")
+        world = world_name(out / name)
         last = max(r["episode"] for r in rows)
         for behavior in behaviors_of(rows):
             final = {c: float(np.mean([r["success_rate"] for r in rows
                                        if r["behavior"] == behavior and r["episode"] == last
                                        and r["condition"] == c])) for c in (TREATMENT, CONTROL)}
             for axis in ("episode", "own_episodes"):
-                value, lo, hi = advantage(rows, behavior, axis)
+                value, lo, hi = advantage(rows, behavior, axis, world=world)
                 rows_out.append({
                     "variant": name, "overrides": " ".join(overrides) or "(protocol as is)",
                     "behavior": behavior, "axis": axis, "advantage": value, "ci_low": lo,
@@ -354,7 +359,7 @@ def difficulty_points(results_dirs: Sequence[Path], difficulty: Sequence[Mapping
         for b in behaviors_of(rows):
             if behaviors is not None and b not in behaviors:
                 continue
-            value, lo, hi = advantage(rows, b, axis)
+            value, lo, hi = advantage(rows, b, axis, world=world)
             points.append({"world": world, "study": Path(d).name, "behavior": b, "axis": axis,
                            "advantage": value,
                            "ci_low": lo, "ci_high": hi, "random_success": diff[b]})

@@ -167,6 +167,20 @@ def _auc_difference(rows, claim, metric, behavior, axis, treatment, control, per
     return a, b, value, low, high
 
 
+# The claim each world's AUC advantages belong to, per metric: it names the interval's seed.
+_AUC_CLAIMS = {"soccer": ("C1", "C2"), "tabletop": ("C5", "C6")}
+
+
+def auc_interval_name(world: str, metric: str, behavior: str, axis: str) -> str | None:
+    """The name that seeds the bootstrap of one AUC advantage (observation - self) of
+    ``world``: the claims table, the ablation tables and the difficulty figure draw the same
+    interval for the same quantity. None for a world without claims."""
+    claims = _AUC_CLAIMS.get(world)
+    if claims is None:
+        return None
+    return f"{claims[0] if metric == 'success_rate' else claims[1]}|auc|{metric}|{behavior}|{axis}"
+
+
 def _speed_rows(claim, rows, metric, behaviors, treatment, control) -> list[dict]:
     """Per behavior and axis: AUC difference treatment - control; then an every-behavior row;
     then the early spread difference per behavior and axis."""
