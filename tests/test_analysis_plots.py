@@ -96,3 +96,64 @@ def test_plot_functions_draw_into_given_axes(tmp_path):
     assert bottom.lines[-1].get_ydata()[0] == 0.7
     with pytest.raises(ValueError):
         plot_traces([], "pass")
+
+
+def _summary(behavior="pass"):
+    # two conditions, three points; std and the interval differ, so a band of the wrong one
+    # shows
+    rows = []
+    for cond, base in (("observation", 0.5), ("self", 0.2)):
+        for episode in (0, 10, 20):
+            rows.append({"condition": cond, "behavior": behavior, "episode": episode,
+                         "own_episodes": episode, "metric": "success_rate", "mean": base,
+                         "std": 0.4, "ci_low": base - 0.1, "ci_high": base + 0.05, "n": 5})
+    return rows
+
+
+def test_the_band_is_the_quoted_interval_and_the_legend_sits_outside_the_panels():
+    import numpy as np
+
+    from repro.palette import CONDITION_COLORS
+
+    (ax,) = plot_metric(_summary(), "success_rate")
+    bands = [c for c in ax.collections if c.get_paths()]
+    ys = sorted((float(np.min(b.get_paths()[0].vertices[:, 1])),
+                 float(np.max(b.get_paths()[0].vertices[:, 1]))) for b in bands)
+    assert ys == [pytest.approx((0.1, 0.25)), pytest.approx((0.4, 0.55))]
+    assert ax.get_legend() is None  # not on the data
+    (legend,) = ax.figure.legends
+    assert "95% bootstrap interval" in legend.get_title().get_text()
+    colours = {line.get_label().split()[0]: line.get_color() for line in ax.get_lines()}
+    assert colours == {"observation": CONDITION_COLORS["observation"],
+                       "self": CONDITION_COLORS["self"]}
+
+
+def test_a_behavior_has_one_colour_in_the_figures_the_gif_panel_and_the_window():
+    import numpy as np
+    from matplotlib.colors import to_hex
+
+    from repro.analysis.ablation import plot_advantage_vs_difficulty
+    from repro.palette import BEHAVIOR_COLORS, rgb255
+    from repro.play.draw import module_colours
+    from repro.worlds import make_world
+    from repro.worlds.render import PanelFigure, RecognitionPanel
+
+    names = ("approach_ball", "shoot", "pass")
+    traces = [{"condition": "observation", "seed": 0, "episode": 5, "demo_behavior": "pass",
+               "module": m, "step": s, "t": 0.2 * s, "value": 0.1 * s, "reliability": 0.5}
+              for m in names for s in range(3)]
+    top, _ = plot_traces(traces, "pass")
+    assert {ln.get_label(): to_hex(ln.get_color()) for ln in top.get_lines()} == {
+        m: BEHAVIOR_COLORS[m] for m in names}
+    points = [{"world": "soccer", "study": "s", "behavior": m, "random_success": 0.1,
+               "advantage": 0.0, "ci_low": -0.1, "ci_high": 0.1} for m in names]
+    ax = plot_advantage_vs_difficulty(points)
+    drawn = [to_hex(ln.get_color()) for ln in ax.get_lines() if ln.get_marker() == "o"]
+    assert drawn[:3] == [BEHAVIOR_COLORS[m] for m in names]
+    panel = RecognitionPanel(names, np.zeros((3, 2)), np.zeros((3, 2)), 0.7, (None, None))
+    pf = PanelFigure(make_world("soccer"), names)
+    pf.draw({"demonstrator": np.zeros(2), "teammate": np.ones(2), "ball": np.ones(2) * 2},
+            panel=panel, index=1, times=[0.0, 0.2])
+    assert [to_hex(b.get_facecolor()) for b in pf.bars.patches] == [
+        BEHAVIOR_COLORS[m] for m in names]
+    assert module_colours(names) == [rgb255(BEHAVIOR_COLORS[m]) for m in names]

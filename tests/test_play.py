@@ -344,3 +344,37 @@ def test_a_bad_out_file_is_refused_before_the_window_opens(tmp_path):
         play("soccer", out=tmp_path / "nope" / "x.jsonl", realtime=False)
     with pytest.raises(ReproError, match="unknown behavior 'dance'"):
         play("soccer", behavior="dance", realtime=False)
+
+
+def test_the_screenshot_is_the_window_in_the_palette_colours(tmp_path):
+    from repro.palette import ROBOT_COLORS, colors_for, rgb255
+    from repro.play import draw
+
+    shot = tmp_path / "shot.png"
+    lines = []
+    plan = {2: [(pygame.K_F12, True)], 4: [(pygame.K_ESCAPE, True)]}
+    play("soccer", models=SOCCER_MODELS, seed=1, realtime=False, script=Timeline(plan),
+         log=lines.append, screenshot=shot)
+    assert lines == [f"screenshot in {shot}"] * 2  # on F12 and on closing
+    image = pygame.image.load(str(shot))
+    assert image.get_width() == draw.FIELD_PX + draw.PANEL_PX
+    seen = {tuple(image.get_at((x, y)))[:3] for x in range(0, image.get_width(), 2)
+            for y in range(0, image.get_height(), 2)}
+    assert rgb255(ROBOT_COLORS["learner"]) in seen and rgb255(ROBOT_COLORS["other"]) in seen
+    modules = [b.name for b in load_models(SOCCER_MODELS)[0].behaviors]
+    for name, colour in colors_for(modules).items():  # bars and value lines: the figures' own
+        assert rgb255(colour) in seen, name
+
+
+def test_a_demonstration_nothing_recognized_says_so():
+    from types import SimpleNamespace
+
+    from repro.play.window import _kept
+
+    lines = []
+    demo = SimpleNamespace(frames=[0] * 7, success=False)
+    _kept(demo, SimpleNamespace(best=None), lines.append)
+    _kept(demo, SimpleNamespace(best="pass"), lines.append)
+    assert lines == ["demonstration 7 frames (ended by key, recognized nothing: no reliability "
+                     "above the threshold)", "demonstration 7 frames (ended by key, recognized "
+                     "pass)"]

@@ -14,6 +14,7 @@ from repro.analysis.claims import auc_interval_name, seed_aucs
 from repro.analysis.stats import rng_for, seed_difference_ci
 from repro.analysis.tables import behaviors_of, read_metrics, world_name
 from repro.fileio import atomic_write_text, csv_text
+from repro.palette import colors_for
 
 TREATMENT, CONTROL = "observation", "self"
 
@@ -275,13 +276,13 @@ def plot_advantages(rows: Sequence[dict], axis: str = "episode", x_values=None, 
     per variant. Returns the axes."""
     from matplotlib.figure import Figure
 
-    from repro.analysis.plots import MODULE_COLORS
-
+    own_figure = ax is None
     if ax is None:
-        ax = Figure(figsize=(7.0, 3.4), layout="constrained").add_subplot()
+        ax = Figure(figsize=(7.0, 3.6), layout="constrained").add_subplot()
     mine = [r for r in rows if r["axis"] == axis]
     variants = list(dict.fromkeys(r["variant"] for r in mine))
     behaviors = list(dict.fromkeys(r["behavior"] for r in mine))
+    colors = colors_for(behaviors)
     index = {(r["variant"], r["behavior"]): r for r in mine}
     width = 0.8 / max(1, len(behaviors))
     for j, b in enumerate(behaviors):
@@ -297,7 +298,7 @@ def plot_advantages(rows: Sequence[dict], axis: str = "episode", x_values=None, 
         ys = np.array([r["advantage"] for _, r in pts])
         err = np.array([[r["advantage"] - r["ci_low"] for _, r in pts],
                         [r["ci_high"] - r["advantage"] for _, r in pts]])
-        color = MODULE_COLORS.get(b)
+        color = colors[b]
         if x_values:
             ax.errorbar(xs, ys, yerr=err, marker="o", capsize=3, label=b, color=color)
         else:
@@ -310,40 +311,51 @@ def plot_advantages(rows: Sequence[dict], axis: str = "episode", x_values=None, 
     ax.set_ylabel("AUC advantage of success rate\n(observation − self)")
     ax.set_title("observation's learning-speed advantage, mean and 95% interval over seeds"
                  + (" (x: own episodes)" if axis == "own_episodes" else ""))
-    ax.legend(ncols=min(len(behaviors), 5), loc="best")
+    if own_figure:  # below the axes, where it covers no bar
+        ax.figure.legend(*ax.get_legend_handles_labels(), loc="outside lower center",
+                         ncols=min(len(behaviors), 5))
+    else:
+        ax.legend(ncols=min(len(behaviors), 5), loc="best")
     return ax
 
 
 def plot_advantage_vs_difficulty(points: Sequence[dict], ax=None):
     """The paper's explanation of where observation helps: advantage against how often random
-    exploration already succeeds. ``points``: dicts with world, behavior, random_success,
-    advantage, ci_low, ci_high (``difficulty_points``). Returns the axes."""
+    exploration already succeeds. ``points``: dicts with world, study, behavior,
+    random_success, advantage, ci_low, ci_high (``difficulty_points``). A colour per behavior;
+    a marker per world, or per study when one world has several (a difficulty sweep); both
+    keys in a legend beside the axes, so no label sits on a point. Returns the axes."""
     from matplotlib.figure import Figure
+    from matplotlib.lines import Line2D
 
-    from repro.analysis.plots import MODULE_COLORS
-
+    own_figure = ax is None
     if ax is None:
-        ax = Figure(figsize=(5.2, 3.6), layout="constrained").add_subplot()
-    markers = {"soccer": "o", "tabletop": "s"}
-    # Several studies of one world (a difficulty sweep): each point names its study.
-    studies: dict[str, set] = {}
+        ax = Figure(figsize=(8.0, 3.8), layout="constrained").add_subplot()
+    worlds = list(dict.fromkeys(p["world"] for p in points))
+    studies = list(dict.fromkeys(p.get("study") for p in points))
+    sweep = len(studies) > len(worlds)  # several studies of one world: markers name studies
+    kinds = studies if sweep else worlds
+    shapes = dict(zip(kinds, "osD^vP*X<>ph", strict=False))
+    colors = colors_for(list(dict.fromkeys(p["behavior"] for p in points)))
     for p in points:
-        studies.setdefault(p["world"], set()).add(p.get("study"))
-    for p in points:
-        label = p["behavior"]
-        if len(studies[p["world"]]) > 1:
-            label = f"{label} ({p['study']})"
+        kind = p.get("study") if sweep else p["world"]
         ax.errorbar([p["random_success"]], [p["advantage"]],
                     yerr=[[p["advantage"] - p["ci_low"]], [p["ci_high"] - p["advantage"]]],
-                    marker=markers.get(p["world"], "^"), color=MODULE_COLORS.get(p["behavior"]),
-                    capsize=3, ls="none")
-        ax.annotate(label, (p["random_success"], p["advantage"]), fontsize=7,
-                    xytext=(4, 3), textcoords="offset points")
+                    marker=shapes.get(kind, "o"), color=colors[p["behavior"]], capsize=3,
+                    ls="none", ms=6, mec="black", mew=0.5)
     ax.axhline(0, color="black", lw=0.8)
     ax.set_xlabel("success of random exploration (held random actions, one learning episode)")
     ax.set_ylabel("AUC advantage of success rate\n(observation − self)")
     ax.set_title("observation's advantage against task difficulty\n"
-                 "(circles: soccer, squares: tabletop; bars: 95% interval over seeds)")
+                 "(mean and 95% bootstrap interval over seeds)")
+    handles = [Line2D([], [], color=c, marker="o", ls="none", label=b) for b, c in colors.items()]
+    handles += [Line2D([], [], color="gray", marker=shapes[k], ls="none", mec="black",
+                       label=str(k)) for k in kinds]
+    if own_figure:
+        ax.figure.legend(handles=handles, loc="outside right upper", fontsize=7,
+                         title="behavior; " + ("study" if sweep else "world"))
+    else:
+        ax.legend(handles=handles, fontsize=7)
     return ax
 
 

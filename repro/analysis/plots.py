@@ -38,6 +38,7 @@ from repro.analysis.tables import (
 )
 from repro.errors import ReproError
 from repro.fileio import atomic_write_bytes
+from repro.palette import CONDITION_COLORS, colors_for
 
 #: rcParams on top of matplotlib's defaults for every figure :func:`plot_all` writes.
 STYLE = {
@@ -61,28 +62,10 @@ X_LABELS = {
     "episode": "episodes (observation + learning)",
     "own_episodes": "own learning episodes",
 }
-#: Condition colours; other condition names take the next colours of the tab10 cycle.
-CONDITION_COLORS = {"observation": "tab:red", "self": "tab:blue"}
 #: Line styles by position among the sorted conditions, so coinciding curves stay visible.
 CONDITION_STYLES = ("-", "--", ":", "-.")
-#: Module colours of the paper's Fig. 7 where the behavior exists.
-MODULE_COLORS = {
-    "approach_ball": "red",
-    "approach_goal": "green",
-    "pass": "deepskyblue",
-    "approach_teammate": "blue",
-    "shoot": "magenta",
-    "red_to_magenta": "firebrick",
-    "red_to_cyan": "darkorange",
-    "blue_to_magenta": "mediumblue",
-    "blue_to_cyan": "teal",
-}
-_SPARE = ["tab:green", "tab:purple", "tab:brown", "tab:pink", "tab:olive", "tab:cyan", "tab:gray"]
-
-
-def _colors(names: Sequence[str], fixed: dict) -> dict:
-    spare = iter(c for c in _SPARE if c not in fixed.values())
-    return {n: fixed[n] if n in fixed else next(spare, "black") for n in names}
+#: What the band around each learning curve is: the interval the tables and the text quote.
+BAND = "mean and 95% bootstrap interval over seeds"
 
 
 def _panel_grid(n: int) -> tuple[int, int]:
@@ -108,16 +91,17 @@ def plot_metric(rows: Sequence[dict], metric: str, x: str = "episode", ax=None,
 
     rows: summary rows (:func:`repro.analysis.tables.summary_rows`; metric rows are accepted and
     handed to it). x: ``"episode"`` (observation and learning episodes) or ``"own_episodes"``.
-    Each line is the mean over seeds; the shaded band is mean ± one standard deviation over
-    seeds (the spread the paper's figures show). ax: None (a new figure) or a sequence of axes,
-    one per behavior (a single Axes when there is one behavior). Returns the list of axes.
+    Each line is the mean over seeds; the shaded band is its 95% percentile-bootstrap interval
+    over seeds (``ci_low``, ``ci_high`` of summary.csv: the interval the text quotes). ax: None
+    (a new figure) or a sequence of axes, one per behavior (a single Axes when there is one
+    behavior). Returns the list of axes.
     """
     if x not in X_LABELS:
         raise ValueError(f"x must be one of {sorted(X_LABELS)}, got {x!r}")
     summary = [r for r in summary_rows(rows) if r["metric"] == metric]
     behaviors = list(behaviors) if behaviors is not None else behaviors_of(summary)
     conditions = conditions_of(summary)
-    colors = _colors(conditions, CONDITION_COLORS)
+    colors = colors_for(conditions, CONDITION_COLORS)
     if ax is None:
         axes = _new_axes(len(behaviors))
     else:
@@ -134,14 +118,12 @@ def plot_metric(rows: Sequence[dict], metric: str, x: str = "episode", ax=None,
                 continue
             xs = np.array([r[x] for r in curve], dtype=float)
             mean = np.array([r["mean"] for r in curve], dtype=float)
-            std = np.array([r["std"] for r in curve], dtype=float)
+            low = np.array([r["ci_low"] for r in curve], dtype=float)
+            high = np.array([r["ci_high"] for r in curve], dtype=float)
             n = max(int(r["n"]) for r in curve)
             panel.plot(xs, mean, color=colors[condition], lw=1.5, marker="o", ms=2.5,
                        ls=CONDITION_STYLES[k % len(CONDITION_STYLES)],
                        label=f"{condition} (n={n})")
-            low, high = mean - std, mean + std
-            if metric != "recognition_performance":  # rates: the band stays inside [0, 1]
-                low, high = np.clip(low, 0.0, 1.0), np.clip(high, 0.0, 1.0)
             panel.fill_between(xs, low, high, color=colors[condition],
                                alpha=0.2, lw=0)
         panel.set_title(behavior)
@@ -150,7 +132,12 @@ def plot_metric(rows: Sequence[dict], metric: str, x: str = "episode", ax=None,
         if metric in ("success_rate", "recognition_period_rate"):
             panel.set_ylim(-0.05, 1.05)
     if axes and behaviors:
-        axes[0].legend(loc="best", title="mean ± 1 std over seeds")
+        handles, labels = axes[0].get_legend_handles_labels()
+        if ax is None:  # below the panels, where it covers no curve
+            axes[0].figure.legend(handles, labels, loc="outside lower center",
+                                  ncols=len(labels), title=BAND)
+        else:
+            axes[0].legend(handles, labels, loc="best", title=BAND)
         if ax is None:
             against = "" if x == "episode" else " against own learning episodes"
             prefix = f"{world}: " if world else ""
@@ -184,9 +171,9 @@ def plot_traces(trace_rows: Sequence[dict], demo_behavior: str, ax=None,
     episode = max(r["episode"] for r in rows)
     rows = [r for r in rows if r["episode"] == episode]
     modules = list(dict.fromkeys(r["module"] for r in rows))
-    colors = _colors(modules, MODULE_COLORS)
+    colors = colors_for(modules)
     if ax is None:
-        fig = Figure(figsize=(6.0, 5.0), layout="constrained")
+        fig = Figure(figsize=(7.6, 5.0), layout="constrained")
         FigureCanvasAgg(fig)
         top, bottom = fig.subplots(2, 1, sharex=True)
         prefix = f"{world}: " if world else ""
@@ -201,16 +188,22 @@ def plot_traces(trace_rows: Sequence[dict], demo_behavior: str, ax=None,
         top.plot(t, [r["value"] for r in trace], color=colors[module], lw=lw, label=module)
         bottom.plot(t, [r["reliability"] for r in trace], color=colors[module], lw=lw,
                     label=module)
-    line = bottom.axhline(threshold, color="black", ls="--", lw=0.8,
-                          label=f"recognition threshold {threshold:g}")
-    bottom.legend(handles=[line], loc="lower right")
+    bottom.axhline(threshold, color="black", ls="--", lw=0.8,
+                   label=f"recognition threshold {threshold:g}")
     top.set_ylabel("value V'")
     top.set_title("(a) estimated value of the demonstrator's state")
     bottom.set_ylabel("reliability g")
     bottom.set_xlabel("time [s]")
     bottom.set_ylim(-0.05, 1.05)
     bottom.set_title("(b) recognition reliability")
-    top.legend(loc="best", ncols=2)
+    # one legend of the modules and the threshold, to the right of both panels
+    handles, labels = top.get_legend_handles_labels()
+    extra = bottom.get_legend_handles_labels()
+    handles, labels = handles + extra[0][-1:], labels + extra[1][-1:]
+    if ax is None:
+        top.figure.legend(handles, labels, loc="outside right center", title="module")
+    else:
+        top.legend(handles, labels, loc="best", ncols=2)
     return [top, bottom]
 
 

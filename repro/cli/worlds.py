@@ -138,13 +138,18 @@ def recognize(models, demos, as_json, method, value, gif):
               help="Seed of the start placements.")
 @click.option("--behavior", default=None,
               help="Label the demonstrations and end each when this behavior's goal is reached.")
+@click.option("--screenshot", type=click.Path(dir_okay=False), default=None,
+              help="Save the window to this PNG file when F12 is pressed and when it closes.")
 @user_errors
-def play(world, models, out, seed, behavior):
+def play(world, models, out, seed, behavior, screenshot):
     """Drive the demonstrator of WORLD yourself in a window (needs the extra `play`): arrows
     or WASD (tabletop: also the mouse, Space to grasp), Enter keeps a demonstration and starts
-    the next, Backspace discards it, Esc quits. One frame per control period."""
+    the next, Backspace discards it, F12 saves --screenshot, Esc quits. One frame per control
+    period."""
     from repro.play import play as run_play
 
+    if screenshot:
+        check_output_file(screenshot, "--screenshot")
     kept = run_play(world, models=models, out=out, seed=seed, behavior=behavior,
-                    log=click.echo)
+                    log=click.echo, screenshot=screenshot)
     click.echo(f"{len(kept)} demonstration(s) kept" + (f" in {out}" if out and kept else ""))

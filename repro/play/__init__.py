@@ -12,12 +12,12 @@ from repro.errors import ReproError
 def play(world_name: str, models: str | os.PathLike | None = None,
          out: str | os.PathLike | None = None, seed: int = 0, behavior: str | None = None,
          realtime: bool = True, script: Callable | None = None,
-         log: Callable[[str], None] = print) -> list:
+         log: Callable[[str], None] = print, screenshot: str | os.PathLike | None = None) -> list:
     """Open the window for world ``world_name`` and record the person's demonstrations
     (appended to ``out`` when given); with ``models`` (a ``models/<condition>-seed<k>.npz``)
     the live recognition panel is shown and the world is the one the models were trained in.
-    Returns the kept demonstrations. ``script`` and ``realtime``: see
-    ``repro.play.window.run_window``."""
+    Returns the kept demonstrations. ``screenshot`` (a PNG file), ``script`` and
+    ``realtime``: see ``repro.play.window.run_window``."""
     from repro.play.window import import_pygame, run_window
 
     import_pygame()  # say what to install before anything else is read
@@ -37,4 +37,5 @@ def play(world_name: str, models: str | os.PathLike | None = None,
     else:
         world = make_world(world_name)
     session = PlaySession(world, seed=seed, behavior=behavior, out=out)
-    return run_window(session, recognizer, realtime=realtime, script=script, log=log)
+    return run_window(session, recognizer, realtime=realtime, script=script, log=log,
+                      screenshot=None if screenshot is None else os.fspath(screenshot))

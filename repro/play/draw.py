@@ -8,10 +8,15 @@ from __future__ import annotations
 
 import numpy as np
 
+from repro.palette import ROBOT_COLORS, ROBOT_KEY, colors_for, rgb255
+
 FIELD_PX = 600  # width of the field picture, pixels
 PANEL_PX = 360  # width of the recognition panel, pixels
-COLOURS = ((31, 119, 180), (255, 127, 14), (44, 160, 44), (214, 39, 40), (148, 103, 189),
-           (140, 86, 75), (227, 119, 194), (127, 127, 127), (188, 189, 34), (23, 190, 207))
+
+
+def module_colours(names) -> list[tuple[int, int, int]]:
+    """Each module's colour, the one it has in every figure and GIF (``repro.palette``)."""
+    return [rgb255(c) for c in colors_for(names).values()]
 
 
 class View:
@@ -49,6 +54,8 @@ def draw_field(pygame, surface, view: View, world, frame, font) -> None:
         _soccer(pygame, surface, view, world.params, frame, font)
     else:
         _tabletop(pygame, surface, view, world, frame, font)
+    key = font.render(ROBOT_KEY.replace("the demonstrator", "you"), True, (60, 60, 60))
+    surface.blit(key, (FIELD_PX - 10 - key.get_width(), 28))  # under the title line
 
 
 def _disc(pygame, surface, view, centre, radius, colour, font=None, letter=None):
@@ -74,8 +81,10 @@ def _soccer(pygame, s, v, p, frame, font):
     ):
         pygame.draw.rect(s, (64, 64, 64), v.rect(pygame, x, y, w, h))
     pygame.draw.line(s, (255, 255, 255), v.px(L / 2, 0), v.px(L / 2, W))
-    _disc(pygame, s, v, frame["teammate"], p.robot_radius, (31, 119, 180), font, "L")
-    _disc(pygame, s, v, frame["demonstrator"], p.robot_radius, (214, 42, 214), font, "O")
+    _disc(pygame, s, v, frame["teammate"], p.robot_radius, rgb255(ROBOT_COLORS["learner"]), font,
+          "L")
+    _disc(pygame, s, v, frame["demonstrator"], p.robot_radius, rgb255(ROBOT_COLORS["other"]),
+          font, "O")
     _disc(pygame, s, v, frame["ball"], p.ball_radius, (255, 140, 0))
 
 
@@ -107,10 +116,12 @@ def draw_panel(pygame, surface, left: int, height: int, trace, times, t_max: flo
     surface.blit(big.render(f"recognized: {named or '-'}", True, (0, 0, 0)), (left + 10, 8))
     label_w, bar_w, row = 150, PANEL_PX - 162, 22
     top = 44
+    colours = module_colours(names)
     for i, name in enumerate(names):
         y = top + i * row
-        colour = COLOURS[i % len(COLOURS)]
-        surface.blit(font.render(name, True, (0, 0, 0)), (left + 6, y + 3))
+        colour = colours[i]
+        pygame.draw.rect(surface, colour, pygame.Rect(left + 6, y + 3, 10, 10))  # the key
+        surface.blit(font.render(name, True, (0, 0, 0)), (left + 20, y + 3))
         x0 = left + label_w
         pygame.draw.rect(surface, (230, 230, 230), pygame.Rect(x0, y, bar_w, row - 6))
         w = int(round(float(g[i, now]) * bar_w))
@@ -123,15 +134,27 @@ def draw_panel(pygame, surface, left: int, height: int, trace, times, t_max: flo
         pygame.draw.line(surface, (0, 0, 0), (xt, y), (xt, y + 3))
     surface.blit(font.render(f"reliability g, threshold {trace.threshold:g}", True,
                              (80, 80, 80)), (left + label_w, top + len(names) * row))
-    # value traces
-    y0, y1 = top + len(names) * row + 40, height - 30
-    x0, x1 = left + 40, left + PANEL_PX - 10
+    # value traces, on axes with their scale; the colours are the bars' (the names above)
+    y0, y1 = top + len(names) * row + 40, height - 36
+    x0, x1 = left + 44, left + PANEL_PX - 12
+    grey = (80, 80, 80)
     pygame.draw.rect(surface, (0, 0, 0), pygame.Rect(x0, y0, x1 - x0, y1 - y0), 1)
-    surface.blit(font.render("value V'  over t [s]", True, (80, 80, 80)), (x0, y1 + 6))
+    surface.blit(font.render("value V' of each module (colours as the names)", True, grey),
+                 (x0, y0 - 16))
     vmax = max(float(np.max(values)), 1e-9) * 1.05
+    for frac in (0.0, 0.5, 1.0):  # ticks and labels of both axes
+        yy = int(round(y1 - (y1 - y0) * frac))
+        pygame.draw.line(surface, (0, 0, 0), (x0 - 4, yy), (x0, yy))
+        img = font.render(f"{vmax * frac:.2g}", True, grey)
+        surface.blit(img, (x0 - 6 - img.get_width(), yy - img.get_height() // 2))
+        xx = int(round(x0 + (x1 - x0) * frac))
+        pygame.draw.line(surface, (0, 0, 0), (xx, y1), (xx, y1 + 4))
+        img = font.render(f"{t_max * frac:.3g}", True, grey)
+        surface.blit(img, (xx - img.get_width() // 2, y1 + 5))
+    surface.blit(font.render("t [s]", True, grey), (x1 - 30, y1 + 18))
     t = np.asarray(times, dtype=float)
     for i in range(len(names)):
         pts = [(x0 + (x1 - x0) * float(t[k]) / t_max, y1 - (y1 - y0) * float(values[i, k]) / vmax)
                for k in range(values.shape[1])]
         if len(pts) > 1:
-            pygame.draw.lines(surface, COLOURS[i % len(COLOURS)], False, pts, 2)
+            pygame.draw.lines(surface, colours[i], False, pts, 2)

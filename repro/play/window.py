@@ -4,7 +4,8 @@ recognition panel (``repro.play.draw``).
 Keys: arrows or WASD drive (omni-directional, at top speed; both of two keys: diagonally);
 tabletop: also hold the left mouse button to drive toward the pointer, space or the right button
 to grasp / release. Enter ends the demonstration (kept), Backspace discards it, Escape or
-closing the window quits (the demonstration in progress is discarded).
+closing the window quits (the demonstration in progress is discarded); F12 saves the window
+to the ``--screenshot`` file.
 
 The loop is one control period per iteration: events, one ``Command``, one period of physics,
 one recorded frame, one picture; in real time it then waits out the rest of the period.
@@ -88,9 +89,11 @@ class Controls:
 
 def run_window(session: PlaySession, recognizer=None, realtime: bool = True,
                script: Callable[[int, PlaySession], None] | None = None,
-               log: Callable[[str], None] = print) -> list:
+               log: Callable[[str], None] = print, screenshot: str | None = None) -> list:
     """Run the window until the person quits; returns the kept demonstrations.
 
+    ``screenshot``: a PNG file the window is saved to when F12 is pressed and, the last
+    picture, when the window closes.
     ``recognizer``: a ``repro.studies.live.LiveRecognizer`` for the live panel, or None.
     ``script(period, session)``, when given, is called at the start of every period, before the
     events are read: a test posts its scripted events there (``pygame.event.post``).
@@ -128,6 +131,8 @@ def run_window(session: PlaySession, recognizer=None, realtime: bool = True,
                     elif ev.key == pygame.K_BACKSPACE:
                         session.discard()
                         trace = _restart(recognizer, session, controls)
+                    elif ev.key == pygame.K_F12 and screenshot:
+                        _save(pygame, screen, screenshot, log)
                     elif ev.key == pygame.K_SPACE and tabletop:
                         controls.grasp = not controls.grasp
                     elif ev.key in controls.directions:
@@ -142,6 +147,8 @@ def run_window(session: PlaySession, recognizer=None, realtime: bool = True,
                 elif tabletop and ev.type == pygame.MOUSEBUTTONUP and ev.button == 1:
                     controls.pointer = None
             if quit_now:
+                if screenshot:
+                    _save(pygame, screen, screenshot, log)
                 break
             if session.advance(controls.command(session.frame[acting])):
                 _kept(session.done[-1], recognizer and recognizer.update(
@@ -158,6 +165,11 @@ def run_window(session: PlaySession, recognizer=None, realtime: bool = True,
     return session.done
 
 
+def _save(pygame, screen, path: str, log) -> None:
+    pygame.image.save(screen, path)
+    log(f"screenshot in {path}")
+
+
 def _restart(recognizer, session, controls):
     controls.held.clear()
     controls.grasp, controls.pointer = False, None
@@ -169,7 +181,10 @@ def _restart(recognizer, session, controls):
 
 def _kept(demo, trace, log) -> None:
     goal = "goal reached" if demo.success else "ended by key"
-    named = f", recognized {trace.best}" if trace is not None else ""
+    named = ""
+    if trace is not None:
+        named = f", recognized {trace.best}" if trace.best else (
+            ", recognized nothing: no reliability above the threshold")
     log(f"demonstration {len(demo.frames)} frames ({goal}{named})")
 
 

@@ -20,6 +20,7 @@ from matplotlib.animation import PillowWriter
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from repro.palette import ROBOT_KEY, colors_for
 from repro.worlds.base import Frame, World
 from repro.worlds.expert import Demonstration
 
@@ -27,8 +28,20 @@ from repro.worlds.expert import Demonstration
 def _figure(width_in: float) -> tuple[Figure, object]:
     fig = Figure(figsize=(width_in, width_in * 0.7), dpi=80)
     FigureCanvasAgg(fig)
-    ax = fig.add_axes((0.0, 0.0, 1.0, 0.92))
+    ax = fig.add_axes(_field_rect(1.0))
+    _robot_key(fig)
     return fig, ax
+
+
+def _field_rect(share: float) -> tuple[float, float, float, float]:
+    """The field's axes in a figure whose left ``share`` is the field: room on the left and
+    below for the tabletop's tick labels (metres), above for the title and the robot key."""
+    return (0.06 * share, 0.07, 0.92 * share, 0.80)
+
+
+def _robot_key(fig: Figure) -> None:
+    """What the letters on the robots (palms) mean, once, in the top left corner."""
+    fig.text(0.01, 0.975, ROBOT_KEY, fontsize=7, color="#404040", va="top")
 
 
 def _draw(world: World, ax, frame: Frame, actor: str, title: str | None) -> None:
@@ -112,10 +125,6 @@ class RecognitionPanel:
         object.__setattr__(self, "reliabilities", g)
 
 
-_PANEL_COLOURS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b",
-                  "#e377c2", "#7f7f7f", "#bcbd22", "#17becf")
-
-
 class PanelFigure:
     """A figure of the field and, for ``names`` of modules, the recognition panel to its
     right (reliability bars above, value traces below). ``draw`` redraws it for one frame;
@@ -130,7 +139,8 @@ class PanelFigure:
         self.fig = Figure(figsize=(width_in + side, width_in * 0.7), dpi=dpi)
         FigureCanvasAgg(self.fig)
         share = width_in / (width_in + side)
-        self.field = self.fig.add_axes((0.0, 0.0, share, 0.92))
+        self.field = self.fig.add_axes(_field_rect(share))
+        _robot_key(self.fig)
         self.bars = self.trace = self._artists = None
         if self.names:
             left = share + 0.16 * (1.0 - share) + 0.02
@@ -166,7 +176,7 @@ class PanelFigure:
 
     def _panel_artists(self, panel: RecognitionPanel):
         # made once and then only updated: redrawing axes and ticks costs far more
-        colours = [_PANEL_COLOURS[i % len(_PANEL_COLOURS)] for i in range(len(panel.names))]
+        colours = list(colors_for(panel.names).values())  # as in every figure of the results
         ax = self.bars
         rows = np.arange(len(panel.names))[::-1]  # first module on top
         bars = ax.barh(rows, np.zeros(len(rows)), color=colours, linewidth=1.5)
