@@ -6,10 +6,14 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+from pathlib import Path
 
+import pytest
 from click.testing import CliRunner
 
 from repro.cli import main
+
+ROOT = Path(__file__).resolve().parents[1]
 
 
 def repro(*args, cwd=None):
@@ -129,3 +133,29 @@ def test_the_manifest_keeps_an_interrupted_run(tmp_path, monkeypatch):
     runs = json.loads((out / "manifest.json").read_text())["runs"]
     assert [(r["trials_run"], r.get("stopped")) for r in runs] == [(1, "interrupted"),
                                                                     (1, None)]
+
+
+@pytest.mark.slow
+def test_a_finished_rerun_says_so_and_redraws_no_figure(tmp_path):
+    path, out = tiny(tmp_path), tmp_path / "out"
+    assert CliRunner().invoke(main, ["run", str(path), "--out", str(out), "--quiet",
+                                     "--jobs", "1"]).exit_code == 0
+    figures = sorted((out / "figures").glob("*.png"))
+    assert figures
+    before = {p: p.stat().st_mtime_ns for p in figures}
+    result = CliRunner().invoke(main, ["run", str(path), "--out", str(out), "--quiet"])
+    assert result.exit_code == 0
+    assert result.output.startswith("tiny: all 2 trials were already finished")
+    assert {p: p.stat().st_mtime_ns for p in figures} == before
+    (out / "figures" / figures[0].name).unlink()  # a missing figure is drawn again
+    assert CliRunner().invoke(main, ["run", str(path), "--out", str(out), "--quiet"]
+                              ).exit_code == 0
+    assert (out / "figures" / figures[0].name).is_file()
+
+
+def test_report_writes_its_file_and_says_so(tmp_path):
+    out = tmp_path / "claims.md"
+    result = CliRunner().invoke(main, ["report", str(ROOT / "results/tabletop-quick"), "--out",
+                                       str(out)])
+    assert result.exit_code == 0, result.output
+    assert out.read_text() in result.output and result.output.endswith(f"wrote {out}\n")

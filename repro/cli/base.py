@@ -78,7 +78,8 @@ def main() -> None:
     learning, recognize others' behaviors by the rise of their own state values, and learn
     faster by folding in the values of what they watched.
 
-    Start with `repro run protocols/soccer-quick.yaml`, then look in results/.
+    Start with `repro run protocols/soccer-quick.yaml`, then look in runs/soccer-quick/
+    (summary.md, figures/); `repro COMMAND --help` tells each command.
     """
 
 

@@ -428,7 +428,7 @@ def aggregate(results: ResultsDir, protocol: Protocol, keys: Sequence[TrialKey],
               plots: bool = True, only_changed: bool = False) -> None:
     """metrics.csv, traces.csv, diagnostics.json, summary.csv, summary.md and figures from
     the trial files, in trial order (so the bytes never depend on completion order). With
-    ``only_changed`` the figures are drawn only if a table they read changed or none exist."""
+    ``only_changed`` the figures are drawn only if a table they read changed or one is missing."""
     from repro.analysis import plots as plotting
     from repro.analysis import tables
 
@@ -441,8 +441,6 @@ def aggregate(results: ResultsDir, protocol: Protocol, keys: Sequence[TrialKey],
         traces.extend(data["traces"])
         diagnostics[key.stem] = data["diagnostics"]
     path = results.path
-    inputs = ("metrics.csv", "traces.csv", "summary.csv")
-    before = [_bytes_or_none(path / name) for name in inputs]
     columns = METRIC_COLUMNS + recognizer_columns(protocol.evaluation.recognizers)
     storage.atomic_write_text(path / "metrics.csv", storage.csv_text(columns, metrics))
     storage.atomic_write_text(path / "traces.csv", storage.csv_text(TRACE_COLUMNS, traces))
@@ -451,13 +449,37 @@ def aggregate(results: ResultsDir, protocol: Protocol, keys: Sequence[TrialKey],
     tables.write_summary_csv(rows, path / "summary.csv")
     storage.atomic_write_text(path / "summary.md", tables.summary_markdown(rows) + "\n" +
                               report(path))
-    changed = before != [_bytes_or_none(path / name) for name in inputs]
-    if plots and (not only_changed or changed or not any(results.figures.glob("*.png"))):
-        plotting.plot_all(path)
+    if not plots:
+        return
+    stamp = results.figures / FIGURES_STAMP
+    digest = _tables_digest(path)
+    if only_changed and _figures_current(stamp, digest):
+        return
+    drawn = plotting.plot_all(path)
+    storage.write_json(stamp, {"tables_sha256": digest, "figures": sorted(p.name for p in drawn)})
 
 
-def _bytes_or_none(path: Path) -> bytes | None:
+# What the figures of a results directory were drawn from, so a rerun that changed no table
+# redraws none (``figures/.drawn.json``, git-ignored).
+FIGURES_STAMP = ".drawn.json"
+
+
+def _tables_digest(path: Path) -> str:
+    import hashlib
+
+    h = hashlib.sha256()
+    for name in ("metrics.csv", "traces.csv", "summary.csv", "protocol.yaml"):
+        with contextlib.suppress(OSError):
+            h.update(name.encode() + b"\0" + (path / name).read_bytes())
+    return h.hexdigest()
+
+
+def _figures_current(stamp: Path, digest: str) -> bool:
+    """The figures named in ``stamp`` all exist and were drawn from tables of ``digest``."""
     try:
-        return path.read_bytes()
-    except OSError:
-        return None
+        data = json.loads(stamp.read_text())
+        names = data["figures"]
+        return data["tables_sha256"] == digest and all((stamp.parent / n).is_file()
+                                                       for n in names)
+    except (OSError, ValueError, KeyError, TypeError):
+        return False
