@@ -145,7 +145,7 @@ def test_a_finished_rerun_says_so_and_redraws_no_figure(tmp_path):
     before = {p: p.stat().st_mtime_ns for p in figures}
     result = CliRunner().invoke(main, ["run", str(path), "--out", str(out), "--quiet"])
     assert result.exit_code == 0
-    assert result.output.startswith("tiny: all 2 trials were already finished")
+    assert result.output.startswith("nothing to run: all 2 trials of tiny are finished")
     assert {p: p.stat().st_mtime_ns for p in figures} == before
     (out / "figures" / figures[0].name).unlink()  # a missing figure is drawn again
     assert CliRunner().invoke(main, ["run", str(path), "--out", str(out), "--quiet"]

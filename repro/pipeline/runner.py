@@ -364,9 +364,9 @@ def run_protocol(
         finally:
             bar.close()
         if not todo and log is not None:
-            log(f"{protocol.name}: all {len(keys)} trials were already finished in {out}/; "
-                "nothing to run (figures are redrawn only where missing or their tables "
-                f"changed; `repro plot {out}` redraws all)")
+            log(f"nothing to run: all {len(keys)} trials of {protocol.name} are finished in "
+                f"{out}/ (figures are redrawn only where missing or their tables changed; "
+                f"`repro plot {out}` redraws all)")
         aggregate(results, protocol, keys, plots=plots, only_changed=not todo)
         if todo or not (out / "manifest.json").exists():
             _write_manifest(out, protocol, keys, _run_record(command, started, len(todo), jobs,
