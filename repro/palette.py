@@ -28,7 +28,8 @@ SPARE_COLORS = ("#8c564b", "#bcbd22", "#7f7f7f", "#9467bd", "#393b79", "#637939"
 #: Condition -> colour; other condition names take the spare colours.
 CONDITION_COLORS = {"observation": "#d62728", "self": "#1f77b4"}
 
-#: The two robots (soccer) or palms (tabletop), with the letter drawn on them.
+#: The two soccer robots (the world's sketch draws them so); the letter on each robot or palm
+#: is keyed by ROBOT_KEY.
 ROBOT_COLORS = {"learner": "#1f77b4", "other": "#d62ad6"}
 ROBOT_KEY = "L: the learner   O: the other (the demonstrator)"
 

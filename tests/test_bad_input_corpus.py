@@ -1,4 +1,4 @@
-"""The bad inputs of issue 16 and the like: protocols that parse but would crash, hang or mean
+"""Bad inputs: protocols that parse but would crash, hang or mean
 nothing; output paths that cannot be written; demonstration, models and results files that
 would mislead. Every one: exit 2, one line ``repro: error: ...``, no traceback, nothing
 written."""
@@ -221,12 +221,16 @@ def test_recognize_says_none_when_no_value_rises_and_ends_with_a_summary(tmp_pat
     result = run_cli("recognize", out / "models" / "self-seed0.npz", demos)
     assert result.exit_code == 0, result.output
     rows = result.output.strip().splitlines()
-    assert len(rows) == 4
-    assert all("recognized=none" in r for r in rows[:3]), rows
-    assert rows[3] == "0 of 2 recognized as their label (1 without a label)"
+    assert len(rows) == 3 * 3 + 3, rows  # answer, set, period rates per demonstration
+    assert [r.split(" answer=")[1] for r in rows[0:9:3]] == ["none"] * 3, rows
+    assert all(r == "   set: empty (no g above the threshold)" for r in rows[1:9:3]), rows
+    assert rows[9:] == ["approach_goal: 0 of 1 named right", "pass: 0 of 1 named right",
+                        "1 demonstration(s) without a label"]
     js = json.loads(run_cli("recognize", out / "models" / "self-seed0.npz", demos,
                             "--json").output)
     assert [r["recognized"] for r in js] == [None, None, None]
+    assert [r["answer"] for r in js] == [[], [], []]
+    assert all(step == [] for r in js for step in r["set"])
 
 
 # ---- results directories ---------------------------------------------------------------------
@@ -250,7 +254,13 @@ def test_report_on_one_seed_is_inconclusive_everywhere(tmp_path):
                 rows.append(f"{cond},0,{ep},{ep},{b},{rate * frac},{rate * frac},"
                             f"{rate * frac}\n")
     (tmp_path / "metrics.csv").write_text("".join(rows))
-    (tmp_path / "protocol.yaml").write_text("name: t\nworld: {name: soccer}\n")
+    # The protocol these rows are of: two behaviors, one seed, evaluations at 0, 10 and 20.
+    (tmp_path / "protocol.yaml").write_text(
+        "name: t\nworld: {name: soccer}\nbehaviors: [approach_ball, pass]\nseeds: 1\n"
+        "episodes: 20\nconditions: {self: [{learn: 10}], observation: [{learn: 10}]}\n")
+    (tmp_path / "traces.csv").write_text(
+        "condition,seed,episode,demo_behavior,module,step,t,value,reliability\n"
+        "self,0,20,pass,pass,0,0.0,0.1,0.5\nobservation,0,20,pass,pass,0,0.0,0.2,0.5\n")
     result = run_cli("report", tmp_path)
     assert result.exit_code == 0, result.output
     verdict_rows = [r for r in result.output.splitlines() if r.startswith("| ") and

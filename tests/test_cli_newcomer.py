@@ -66,7 +66,7 @@ def test_validate_lists_every_fault_top_to_bottom_with_the_closest_name(tmp_path
         "model_based, q_learning, dyna_q); did you mean 'model_based'?",
         f"repro: error: {path}:5: learner.gamma: Input should be a valid number (got 'high')",
         f"repro: error: {path}:6: recognition.method: unknown value 'value_rice' (known: "
-        "value_rise, inverse_planning); did you mean 'value_rise'?",
+        "value_rise, action_matching, inverse_planning); did you mean 'value_rise'?",
     ]
 
 

@@ -9,11 +9,11 @@ from pathlib import Path
 import click
 
 from repro.cli.base import (
-    check_metrics_rows,
     check_output_file,
     load_cli_protocol,
     main,
     resolved,
+    say,
     user_errors,
 )
 from repro.errors import ReproError
@@ -62,9 +62,11 @@ def run(protocol, out, seeds, episodes, jobs, overrides, force, no_plots, quiet,
         logging.getLogger("tornado.application").setLevel(logging.CRITICAL)
     out_dir = Path(out) if out else Path("runs") / proto.name
     jobs = jobs or os.cpu_count() or 1
-    run_protocol(proto, out_dir, jobs=jobs, force=force, progress=not quiet,
-                 command=sys.argv, plots=not no_plots, executor=executor, scheduler=scheduler,
-                 log=click.echo)
+    # With stderr closed there is nowhere to draw progress; the run itself goes on.
+    run_protocol(proto, out_dir, jobs=jobs, force=force,
+                 progress=not quiet and sys.stderr is not None, command=sys.argv,
+                 plots=not no_plots, executor=executor, scheduler=scheduler,
+                 log=click.echo, notice=lambda line: say(f"repro: note: {line}"))
     click.echo(f"results in {out_dir}/ (summary.md, metrics.csv, summary.csv, traces.csv"
                + (")" if no_plots else ", figures/)"))
 
@@ -93,12 +95,15 @@ def validate(protocol, overrides, show):
 @click.argument("results_dir", type=click.Path(file_okay=False))
 @user_errors
 def plot(results_dir):
-    """Redraw every figure of RESULTS_DIR from its CSV files alone."""
-    from repro.analysis.plots import plot_all
+    """Redraw every figure of RESULTS_DIR from its CSV files and protocol.yaml, read once and
+    checked against each other."""
+    from repro.analysis.plots import draw_all
+    from repro.pipeline.integrity import read_results
 
     path = Path(results_dir)
-    check_metrics_rows(path)
-    written = plot_all(path)
+    results = read_results(path)  # read once, checked against its protocol
+    written = draw_all(path / "figures", results.metrics, results.traces, world=results.world,
+                       threshold=results.threshold)
     click.echo(f"{len(written)} figure files in {path / 'figures'}/")
 
 
@@ -111,13 +116,13 @@ def report(results_dir, out):
     """Print, for each claim of the paper (C1-C6), the measured quantity with its 95% interval
     over seeds and a verdict, from the CSV files of RESULTS_DIR."""
     from repro.fileio import atomic_write_text
+    from repro.pipeline.integrity import read_results
     from repro.pipeline.runner import report as claims_report
 
-    path = Path(results_dir)
-    check_metrics_rows(path)
+    results = read_results(Path(results_dir))
     if out:
         check_output_file(out, "--out")
-    text = claims_report(path)
+    text = claims_report(results)
     click.echo(text, nl=False)
     if out:
         atomic_write_text(Path(out), text)

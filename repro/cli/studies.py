@@ -185,3 +185,64 @@ def bench(as_json, quick, scaling):
 
     res = run_all(quick=quick)
     click.echo(json.dumps(res, indent=1) if as_json else format_report(res), nl=not as_json)
+
+
+@main.command()
+@click.argument("results_dir", type=click.Path(file_okay=False))
+@click.option("--out", type=click.Path(dir_okay=False), default=None,
+              help="Markdown file for the tables (a CSV of the counts is written beside it) "
+              "[default: print them].")
+@click.option("--placements", type=click.IntRange(1), default=None,
+              help="Use every k-th evaluation placement, for a quick look [default: all].")
+@click.option("--view", type=click.Choice(["true", "observed"]), default="true",
+              show_default=True,
+              help="The demonstrations as recorded, or seen through the world's noisy observer "
+              "(the view a trial's observer has).")
+@user_errors
+def answers(results_dir, out, placements, view):
+    """How often each answer rule names the shown behavior: the final modules of every seed in
+    RESULTS_DIR name the scripted expert's demonstrations of every behavior from every
+    evaluation placement, under every rule side by side (confusion matrices shown x named)."""
+    from repro.fileio import atomic_write_text, csv_text
+    from repro.studies.answers import (
+        BUDGET_COLUMNS,
+        COLUMNS,
+        WHY_COLUMNS,
+        answer_rows,
+        answers_markdown,
+    )
+
+    if out:
+        check_output_file(out, "--out")
+    rows, budget, why = answer_rows(results_dir, placements=placements, view=view,
+                               progress=lambda name: click.echo(f"named with {name}", err=True))
+    from repro.pipeline.models import load_models
+
+    world = load_models(sorted(Path(results_dir, "models").glob("*.npz"))[0])[0].name
+    text = answers_markdown(rows, budget, why, world)
+    if out:
+        atomic_write_text(out, text + "\n")
+        csv_path = Path(out).with_suffix(".csv")
+        budget_path = Path(out).with_name(Path(out).stem + "-budget.csv")
+        why_path = Path(out).with_name(Path(out).stem + "-why.csv")
+        atomic_write_text(csv_path, csv_text(COLUMNS, rows))
+        atomic_write_text(budget_path, csv_text(BUDGET_COLUMNS, budget))
+        atomic_write_text(why_path, csv_text(WHY_COLUMNS, why))
+        click.echo(f"wrote {out}, {csv_path}, {budget_path} and {why_path}")
+    else:
+        click.echo(text)
+
+
+@main.command()
+@click.argument("results_dir", type=click.Path(file_okay=False))
+@click.option("--demos", type=click.IntRange(1, 1000), default=20, show_default=True,
+              help="Demonstrations per behavior and kind of path, for every trained learner.")
+@user_errors
+def fig4(results_dir, demos):
+    """The paper's Fig. 4 measured on a `repro run protocols/grid.yaml` directory: the value
+    rise, inverse planning and action matching along optimal, detoured and random grid paths;
+    writes fig4.csv, fig4.md (with the verdict) and figures/fig4.png there."""
+    from repro.studies.fig4 import run as run_fig4
+
+    run_fig4(results_dir, demos=demos)
+    click.echo(f"Fig. 4 in {results_dir}/ (fig4.md, fig4.csv, figures/fig4.png)")

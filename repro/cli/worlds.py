@@ -8,18 +8,20 @@ from pathlib import Path
 import click
 
 from repro.cli.base import (
+    ListsChoices,
     Registered,
+    answer_rules,
     check_output_file,
     main,
-    recognizer_names,
+    recognizers,
     registered_worlds,
     user_errors,
-    value_reading_names,
+    value_readings,
 )
 from repro.errors import ReproError
 
 
-@main.command()
+@main.command(cls=ListsChoices)
 @click.argument("world", type=Registered("WORLD", registered_worlds))
 @click.argument("behavior")
 @click.option("--out", type=click.Path(dir_okay=False), default=None,
@@ -77,25 +79,30 @@ def demonstrate(world, behavior, out, seed, gif, models, as_json, overrides):
                    f"placements; demonstrations in {out}" + (f", GIF in {gif}" if gif else ""))
 
 
-@main.command()
+@main.command(cls=ListsChoices)
 @click.argument("models", type=click.Path(dir_okay=False))
 @click.argument("demos", type=click.Path(dir_okay=False))
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object per demonstration.")
-@click.option("--method", type=Registered("METHOD", recognizer_names), default=None,
-              help="Recognizer: value_rise (the paper's rise of value) or inverse_planning "
-              "(which module's greedy moves the observed ones match); see docs/method.md "
-              "[default: the one the models were trained with].")
-@click.option("--value", type=Registered("READING", value_reading_names), default=None,
-              help="Value a module reads at the demonstrator's state (binned or "
-              "interpolated) [default: the models' own].")
+@click.option("--method", type=Registered("METHOD", recognizers), default=None,
+              help="Recognizer, one of those listed below (see docs/method.md) [default: the "
+              "one the models were trained with].")
+@click.option("--value", type=Registered("READING", value_readings), default=None,
+              help="Value a module reads at the demonstrator's state, one of those listed "
+              "below [default: the models' own].")
+@click.option("--answer", type=Registered("RULE", answer_rules), default=None,
+              help="Rule that names one behavior per demonstration, one of those listed below "
+              "[default: the models' own, else rewarded].")
 @click.option("--gif", type=click.Path(dir_okay=False), default=None,
               help="Also draw the first demonstration with its recognition as an animated GIF.")
 @user_errors
-def recognize(models, demos, as_json, method, value, gif):
+def recognize(models, demos, as_json, method, value, answer, gif):
     """Recognize the demonstrations in DEMOS (JSON Lines) with the trained modules in MODELS
-    (a models/<condition>-seed<k>.npz of a run): which behavior's value rises along each."""
+    (a models/<condition>-seed<k>.npz of a run): which behaviors' values rise along each (the
+    paper's set, over time) and the one behavior the answer rule names."""
     import zipfile
 
+    from repro.pipeline.models import load_models
+    from repro.studies.recognize import named_right, set_segments
     from repro.studies.recognize import recognize as run_recognition
 
     if not Path(models).is_file():
@@ -106,7 +113,7 @@ def recognize(models, demos, as_json, method, value, gif):
                          models)
     if gif:
         check_output_file(gif, "--gif")
-    results = run_recognition(models, demos, method=method, value=value)
+    results = run_recognition(models, demos, method=method, value=value, answer=answer)
     if gif:
         from repro.studies.live import save_recognition_gif
         from repro.worlds.demofile import read as read_demos
@@ -115,19 +122,26 @@ def recognize(models, demos, as_json, method, value, gif):
     if as_json:
         click.echo(json.dumps(results))  # machine output: JSON only
         return
+    dt = load_models(models)[0].control_period
     for i, r in enumerate(results):
+        named = " = ".join(r["answer"]) if len(r["answer"]) > 1 else r["recognized"] or "none"
+        tie = " (a tie)" if len(r["answer"]) > 1 else ""
+        click.echo(f"{i}: label={r['label']} answer={named}{tie}")
+        runs = [f"{a:.1f}-{b:.1f} s {{{', '.join(names)}}}"
+                for a, b, names in set_segments(r["set"], dt) if names]
+        click.echo("   set: " + ("; ".join(runs) if runs else "empty (no g above the threshold)"))
         rates = " ".join(f"{k}={v:.2f}" for k, v in r["period_rate"].items())
-        click.echo(f"{i}: label={r['label']} recognized={r['recognized'] or 'none'}  "
-                   f"period rates: {rates}")
-    labelled = [r for r in results if r["label"] is not None]
-    hits = sum(r["recognized"] == r["label"] for r in labelled)
-    unlabelled = len(results) - len(labelled)
-    click.echo(f"{hits} of {len(labelled)} recognized as their label"
-               + (f" ({unlabelled} without a label)" if unlabelled else "")
-               + (f"; GIF of the first in {gif}" if gif else ""))
+        click.echo(f"   period rates: {rates}")
+    for label, (k, n) in named_right(results).items():
+        click.echo(f"{label}: {k} of {n} named right")
+    unlabelled = sum(r["label"] is None for r in results)
+    if unlabelled:
+        click.echo(f"{unlabelled} demonstration(s) without a label")
+    if gif:
+        click.echo(f"GIF of the first demonstration in {gif}")
 
 
-@main.command()
+@main.command(cls=ListsChoices)
 @click.argument("world", type=Registered("WORLD", registered_worlds))
 @click.option("--models", type=click.Path(dir_okay=False), default=None,
               help="Trained modules (models/<condition>-seed<k>.npz of a run): show live "

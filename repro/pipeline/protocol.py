@@ -33,6 +33,7 @@ from pydantic import (
 )
 
 from repro.errors import ReproError, ReproErrors
+from repro.schema import RECOGNITION_THRESHOLD
 
 MAX_BYTES = 1 << 20  # a protocol is a page of settings; anything larger is a mistake
 MAX_DEPTH = 12
@@ -84,6 +85,7 @@ LearnerKind = Annotated[str, _member_of("repro.learning.learners:LEARNER_KINDS")
 ObservationRule = Annotated[str, _member_of("repro.learning.observation:OBSERVATION_RULES")]
 RecognitionMethod = Annotated[str, _member_of("repro.learning.recognizers:RECOGNIZERS")]
 ValueReading = Annotated[str, _member_of("repro.learning.recognizers:VALUE_READINGS")]
+AnswerRule = Annotated[str, _member_of("repro.learning.answers:ANSWERS")]
 
 
 class QLearningSpec(_Model):
@@ -170,15 +172,20 @@ class RecognitionSpec(_Model):
     value: ValueReading = Field(
         "interpolated", description="the value a module reads at the demonstrator's state: "
         "interpolated between bin centres, or of its bin (binned)")
-    beta: float = Field(0.1, gt=0, le=1, description="step of the reliability g (value_rise)")
-    g0: float = Field(0.5, ge=0, le=1, description="g at the first step (value_rise)")
-    threshold: float = Field(0.7, ge=0, le=1,
+    beta: float = Field(0.1, gt=0, le=1, description="step of the reliability g (value_rise, "
+                        "action_matching)")
+    g0: float = Field(0.5, ge=0, le=1, description="g at the first step (value_rise, "
+                      "action_matching)")
+    threshold: float = Field(RECOGNITION_THRESHOLD, ge=0, le=1,
                              description="a behavior is recognized while g is above this")
     inverse_planning: InversePlanningSpec = Field(default_factory=InversePlanningSpec)
+    answer: AnswerRule = Field(
+        "rewarded", description="the rule that names one behavior per demonstration "
+        "(repro recognize, repro play, repro answers): rewarded, period_rate or final")
 
     def options(self, method: str) -> dict[str, Any]:
         """Settings of recognizer ``method``."""
-        if method == "value_rise":
+        if method in ("value_rise", "action_matching"):
             return {"beta": self.beta, "g0": self.g0}
         return {"inverse_planning": self.inverse_planning}[method].model_dump()
 
@@ -199,8 +206,9 @@ class ObservationSpec(_Model):
     demonstrations_sha256: str | None = Field(
         None, description="content hash of the demonstration file, filled in when loaded")
     attribution_cutoff: float = Field(
-        0.7, ge=0, le=1, description="a watched trajectory teaches a module that did not see "
-        "its goal reached when the module's recognition period rate on it is at least this")
+        RECOGNITION_THRESHOLD, ge=0, le=1, description="a watched trajectory teaches a module "
+        "that did not see its goal reached when the module's recognition period rate on it "
+        "is at least this")
 
 
 class EvaluationSpec(_Model):
@@ -220,20 +228,26 @@ class EvaluationSpec(_Model):
 
 
 class Phase(_Model):
-    """One phase of a condition's loop: ``{learn: N}`` or ``{observe: N}``."""
+    """One phase of a condition's loop: ``{learn: N}`` or ``{observe: N}``; with ``once: true``
+    (``{observe: 10, once: true}``) it runs in the first pass of the loop only (watch first,
+    then learn: the paper's section III-D)."""
 
     kind: Literal["learn", "observe"]
     episodes: int = Field(ge=1, le=100000)
+    once: bool = Field(False, description="run in the first pass of the loop only")
 
     @model_validator(mode="before")
     @classmethod
     def _from_mapping(cls, v: Any) -> Any:
-        if isinstance(v, Mapping) and len(v) == 1 and next(iter(v)) in ("learn", "observe"):
-            kind, n = next(iter(v.items()))
-            return {"kind": kind, "episodes": n}
-        if isinstance(v, Mapping) and set(v) <= {"kind", "episodes"}:
-            return v
-        raise ValueError("a phase is a mapping with one key, 'learn: N' or 'observe: N'")
+        if isinstance(v, Mapping):
+            kinds = [k for k in v if k in ("learn", "observe")]
+            if len(kinds) == 1 and set(v) <= {kinds[0], "once"}:
+                return {"kind": kinds[0], "episodes": v[kinds[0]],
+                        **({"once": v["once"]} if "once" in v else {})}
+            if set(v) <= {"kind", "episodes", "once"}:
+                return v
+        raise ValueError("a phase is a mapping with one key, 'learn: N' or 'observe: N' "
+                         "(and optionally 'once: true')")
 
 
 def _default_conditions() -> dict[str, tuple[Phase, ...]]:
@@ -311,6 +325,9 @@ class Protocol(_Model):
         for cname, phases in self.conditions.items():
             if not phases:
                 raise _KeyError(f"conditions.{cname}", "a condition needs at least one phase")
+            if all(p.once for p in phases):
+                raise _KeyError(f"conditions.{cname}", "every phase is 'once: true'; the loop "
+                                "needs a phase that repeats")
             if not all(c.isalnum() or c in "_-" for c in cname):
                 raise _KeyError(f"conditions.{cname}", "condition names are letters, digits, _ -")
         return self
@@ -343,7 +360,9 @@ class Protocol(_Model):
         """The resolved protocol as plain data (lists, dicts), every default filled in."""
         data = self.model_dump(mode="json")
         data["conditions"] = {
-            c: [{p["kind"]: p["episodes"]} for p in phases]
+            # `once` is written only where true, so protocols without it keep their identity
+            c: [{p["kind"]: p["episodes"], **({"once": True} if p["once"] else {})}
+                for p in phases]
             for c, phases in data["conditions"].items()
         }
         return data
@@ -362,6 +381,9 @@ class Protocol(_Model):
         data.pop("seeds")
         # A recorded file is identified by its content, not by where it lies.
         data["observation"].pop("demonstrations")
+        # The answer rule names demonstrations for a reader (repro recognize, play, answers);
+        # no trial row depends on it.
+        data["recognition"].pop("answer")
         data["repro_version"] = __version__
         text = json.dumps(data, sort_keys=True, separators=(",", ":"))
         return hashlib.sha256(text.encode()).hexdigest()[:16]
@@ -517,8 +539,10 @@ def _fault(err: dict, data: dict, place) -> ReproError:
         # the user wrote the phase as `{learn: N}` or `{observe: N}`: name that key
         with contextlib.suppress(LookupError, TypeError, ValueError, AttributeError):
             phase = data["conditions"][loc[1]][int(loc[2])]
-            if isinstance(phase, Mapping) and len(phase) == 1:
-                loc = (*loc[:3], str(next(iter(phase))))
+            kinds = [k for k in phase if k in ("learn", "observe")] if isinstance(
+                phase, Mapping) else []
+            if len(kinds) == 1:
+                loc = (*loc[:3], str(kinds[0]))
     inner = err.get("ctx", {}).get("error")
     if isinstance(inner, _KeyError):
         loc, msg = tuple(inner.key.split(".")), inner.message
