@@ -159,3 +159,12 @@ def test_report_writes_its_file_and_says_so(tmp_path):
                                        str(out)])
     assert result.exit_code == 0, result.output
     assert out.read_text() in result.output and result.output.endswith(f"wrote {out}\n")
+
+
+def test_every_command_in_the_list_has_a_whole_summary():
+    result = CliRunner().invoke(main, ["--help"])
+    rows = result.output.split("Commands:")[1].strip().splitlines()
+    assert len(rows) >= 12  # one line a command
+    for row in rows:
+        name, summary = row.split(maxsplit=1)
+        assert summary.endswith(("...", ".")) and not summary.endswith(" Fig."), row

@@ -233,7 +233,8 @@ def answers(results_dir, out, placements, view):
         click.echo(text)
 
 
-@main.command()
+# the docstring's first sentence ends at "Fig." in the command list; say it whole
+@main.command(short_help="The paper's Fig. 4: three recognizers along grid paths.")
 @click.argument("results_dir", type=click.Path(file_okay=False))
 @click.option("--demos", type=click.IntRange(1, 1000), default=20, show_default=True,
               help="Demonstrations per behavior and kind of path, for every trained learner.")
