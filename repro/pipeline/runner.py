@@ -483,9 +483,9 @@ def run_protocol(
             bar.close()
         aggregate(results, protocol, keys, plots=plots, only_changed=not todo)
         if not todo and log is not None:  # said once the tables stand, so a failure is alone
-            log(f"{protocol.name}: all {len(keys)} trials were already finished in {out}/; "
-                "nothing to run (figures are redrawn only where missing or their tables "
-                f"changed; `repro plot {out}` redraws all)")
+            log(f"nothing to run: all {len(keys)} trials of {protocol.name} are finished in "
+                f"{out}/ (figures are redrawn only where missing or their tables changed; "
+                f"`repro plot {out}` redraws all)")
         if todo or not (out / "manifest.json").exists():
             _write_manifest(out, protocol, keys, _run_record(command, started, len(todo), jobs,
                                                              executor, git))
@@ -546,7 +546,7 @@ def aggregate(results: ResultsDir, protocol: Protocol, keys: Sequence[TrialKey],
     the trial files, in trial order (so the bytes never depend on completion order). Data
     flows one way: every table and figure is made from the rows in memory, none by reading
     back a file this function wrote. With ``only_changed`` the figures are drawn only if a
-    table they read changed or none exist."""
+    table they read changed or one is missing."""
     from repro.analysis import plots as plotting
     from repro.analysis import tables
 
@@ -559,8 +559,6 @@ def aggregate(results: ResultsDir, protocol: Protocol, keys: Sequence[TrialKey],
         traces.extend(data["traces"])
         diagnostics[key.stem] = data["diagnostics"]
     path = results.path
-    inputs = ("metrics.csv", "traces.csv", "summary.csv")
-    before = [_bytes_or_none(path / name) for name in inputs]
     columns = METRIC_COLUMNS + recognizer_columns(protocol.evaluation.recognizers)
     storage.atomic_write_text(path / "metrics.csv", storage.csv_text(columns, metrics))
     storage.atomic_write_text(path / "traces.csv", storage.csv_text(TRACE_COLUMNS, traces))
@@ -572,14 +570,38 @@ def aggregate(results: ResultsDir, protocol: Protocol, keys: Sequence[TrialKey],
     tables.write_summary_csv(rows, path / "summary.csv")
     storage.atomic_write_text(path / "summary.md", tables.summary_markdown(rows) + "\n" +
                               report(run))
-    changed = before != [_bytes_or_none(path / name) for name in inputs]
-    if plots and (not only_changed or changed or not any(results.figures.glob("*.png"))):
-        plotting.draw_all(results.figures, rows, trace_rows, world=run.world,
-                          threshold=run.threshold)
+    if not plots:
+        return
+    stamp = results.figures / FIGURES_STAMP
+    digest = _tables_digest(path)
+    if only_changed and _figures_current(stamp, digest):
+        return
+    drawn = plotting.draw_all(results.figures, rows, trace_rows, world=run.world,
+                              threshold=run.threshold)
+    storage.write_json(stamp, {"tables_sha256": digest, "figures": sorted(p.name for p in drawn)})
 
 
-def _bytes_or_none(path: Path) -> bytes | None:
+# What the figures of a results directory were drawn from, so a rerun that changed no table
+# redraws none (``figures/.drawn.json``, git-ignored).
+FIGURES_STAMP = ".drawn.json"
+
+
+def _tables_digest(path: Path) -> str:
+    import hashlib
+
+    h = hashlib.sha256()
+    for name in ("metrics.csv", "traces.csv", "summary.csv", "protocol.yaml"):
+        with contextlib.suppress(OSError):
+            h.update(name.encode() + b"\0" + (path / name).read_bytes())
+    return h.hexdigest()
+
+
+def _figures_current(stamp: Path, digest: str) -> bool:
+    """The figures named in ``stamp`` all exist and were drawn from tables of ``digest``."""
     try:
-        return path.read_bytes()
-    except OSError:
-        return None
+        data = json.loads(stamp.read_text())
+        names = data["figures"]
+        return data["tables_sha256"] == digest and all((stamp.parent / n).is_file()
+                                                       for n in names)
+    except (OSError, ValueError, KeyError, TypeError):
+        return False

@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from repro.errors import ReproError
+from repro.palette import ROBOT_COLORS, rgb255
 from repro.worlds import fastpath, geometry, soccer_control
 from repro.worlds.base import Behavior, Command, Frame, Placement, Shape, Variable, noisy_frame
 from repro.worlds.params import check_actor, check_fields
@@ -470,7 +471,7 @@ class SoccerWorld:
                      fill=(232, 232, 232))]
         out += [Shape("rect", (x, y), (w, h), fill=(64, 64, 64)) for x, y, w, h in self._walls()]
         out.append(Shape("line", (L / 2, 0.0), (L / 2, W), edge=(255, 255, 255)))
-        colours = {"learner": (31, 119, 180), "other": (214, 42, 214)}
+        colours = {who: rgb255(c) for who, c in ROBOT_COLORS.items()}  # as in every picture
         for key, who in self._robots(actor):
             out.append(Shape("disc", _xy(frame[key]), (p.robot_radius, p.robot_radius),
                              fill=colours[who], edge=(0, 0, 0), label=who[0].upper()))
