@@ -20,8 +20,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from repro.worlds import register_world
+from repro.worlds import WORLDS
 from repro.worlds.base import Behavior, Frame, Placement, Variable
+from repro.worlds.params import check_actor, check_fields
 from support.gridworld_world import GridEpisode, GridPlacement, GridWorld
 
 GATE, END = range(2)
@@ -45,6 +46,12 @@ class CorridorWorld(GridWorld):
         control_period: float = 0.2
         observe_noise: float = 0.0
 
+        def __post_init__(self):
+            check_fields(self, integers={"width": (3, 1000), "gate": (1, 998),
+                                         "episode_steps": (1, 100000)},
+                         ranges={"control_period": (0.0, 5.0), "observe_noise": (0.0, 10.0)},
+                         may_be_low=("observe_noise",))
+
     def __init__(self, params: CorridorWorld.Params | None = None):
         self.params = params or CorridorWorld.Params()
         p = self.params
@@ -60,16 +67,20 @@ class CorridorWorld(GridWorld):
         return np.array([x == self.gate, x == self.width - 1], dtype=bool)
 
     def evaluation_placements(self, actor: str = "learner") -> list[Placement]:
+        check_actor(actor)
         return [GridPlacement(points=((1.5, 0.5),), source="evaluation")]
 
     def random_placement(self, rng: np.random.Generator, actor: str = "learner") -> Placement:
+        check_actor(actor)
         return GridPlacement(points=((1.5, 0.5),), source="random")
 
     def new_episode(self, placement: Placement, actor: str = "learner") -> GridEpisode:
+        check_actor(actor)
         return GridEpisode(self, placement, actor)
 
     def expert_action(self, behavior: int, frame: Frame, phase: int) -> tuple[int, int]:
         return 0, phase
 
 
-register_world("corridor", f"{__name__}:CorridorWorld")
+WORLDS.register("corridor", f"{__name__}:CorridorWorld",
+                help="the test's two-goal corridor: a hold runs through one goal to the other")

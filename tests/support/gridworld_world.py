@@ -161,10 +161,10 @@ class GridEpisode:
         return {"agent": np.array([self.pos[0] + 0.5, self.pos[1] + 0.5])}
 
     def step(self, action: int | Command | None, stop_on: int | None = None) -> np.ndarray:
-        if isinstance(action, Command):  # a drive: one cell along its larger component
-            vx, vy = action.vx, action.vy
-            action = None if vx == vy == 0 else (
-                (RIGHT if vx > 0 else LEFT) if abs(vx) >= abs(vy) else (UP if vy > 0 else DOWN))
+        if isinstance(action, Command):  # a drive: one cell, the move most along it
+            along = [dx * action.vx + dy * action.vy for dx, dy in self.world.moves]
+            best = int(np.argmax(along))
+            action = best if along[best] > 0 else None
         if action is not None:
             dx, dy = self.world.moves[action]
             self.pos = (min(max(self.pos[0] + dx, 0), self.world.width - 1),
