@@ -22,8 +22,11 @@ from repro.errors import ReproError
 @click.option("--variant", "variants", multiple=True,
               help="Run only this variant (repeatable); the table covers every finished one.")
 @click.option("--quiet", is_flag=True, help="No progress bar.")
+@click.option("--tables-only", is_flag=True,
+              help="Run nothing: remake the side-by-side tables and figures from the variants' "
+              "finished metrics.csv.")
 @user_errors
-def ablate(ablation, out, jobs, variants, quiet):
+def ablate(ablation, out, jobs, variants, quiet, tables_only):
     """Run the variants of an ABLATION file (a base protocol and named sets of --set
     overrides), each into its own results directory, and write ablation.md / ablation.csv
     comparing observation's advantage per behavior under each reading."""
@@ -31,7 +34,7 @@ def ablate(ablation, out, jobs, variants, quiet):
 
     out_dir = Path(out) if out else study_dir(ablation)
     run_ablation(ablation, out_dir, jobs=jobs or os.cpu_count() or 1, progress=not quiet,
-                 variants=list(variants) or None)
+                 variants=list(variants) or None, tables_only=tables_only)
     click.echo(f"ablation table in {out_dir}/ablation.md (also ablation.csv, figures/)")
 
 

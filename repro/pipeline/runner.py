@@ -403,6 +403,18 @@ def _stop_signals():
         yield
         return
     fired = []
+    waiting = []  # the signal held back while the physics ran, until it is safe to raise
+
+    def raise_now(signum, frame):
+        if _in_physics(frame):
+            # Raised here, the stop would unwind through pymunk's callbacks or the compiled
+            # period (cffi prints it and drops it, or Chipmunk aborts mid-step): look again
+            # once the physics call has returned, a few milliseconds on.
+            waiting[:] = [signum]
+            signal.setitimer(signal.ITIMER_REAL, 0.005)
+            return
+        waiting.clear()
+        raise StopSignal(signum)
 
     def handler(signum, frame):
         if not fired:
@@ -410,14 +422,37 @@ def _stop_signals():
             if _HOLD["depth"]:
                 _HOLD["pending"] = signum
                 return
-            raise StopSignal(signum)
+            raise_now(signum, frame)
+
+    def again(_signum, frame):
+        if waiting and not _HOLD["depth"]:
+            raise_now(waiting[0], frame)
+        elif waiting:
+            _HOLD["pending"] = waiting.pop()
 
     old = {s: signal.signal(s, handler) for s in (signal.SIGINT, signal.SIGTERM)}
+    old[signal.SIGALRM] = signal.signal(signal.SIGALRM, again)
     try:
         yield
     finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
         for s, h in old.items():
             signal.signal(s, h)
+
+
+def _physics_dirs() -> tuple[str, ...]:
+    import cffi
+    import pymunk
+
+    import repro.worlds
+
+    return tuple(os.path.dirname(m.__file__) + os.sep for m in (pymunk, cffi, repro.worlds))
+
+
+def _in_physics(frame) -> bool:
+    """Whether the innermost running Python code is pymunk's, cffi's or a world's."""
+    name = frame.f_code.co_filename if frame is not None else ""
+    return name.startswith(_physics_dirs())
 
 
 def run_protocol(

@@ -111,9 +111,11 @@ def _reuse_identical(protocol: Protocol, target: Path, root: Path) -> None:
 
 
 def run_ablation(path: str | os.PathLike, out: Path, jobs: int = 1, progress: bool = True,
-                 variants: list[str] | None = None) -> Path:
+                 variants: list[str] | None = None, tables_only: bool = False) -> Path:
     """Run every variant (or those named) into ``out/<variant>/``, then the side-by-side
-    tables and figures. Returns ``out``."""
+    tables and figures. With ``tables_only`` nothing runs: the tables and figures are made
+    from the variants' finished ``metrics.csv`` (a committed study, whose trial files are not
+    kept, is redrawn so). Returns ``out``."""
     from repro.analysis.ablation import write_ablation
     from repro.pipeline.runner import run_protocol
 
@@ -123,7 +125,7 @@ def run_ablation(path: str | os.PathLike, out: Path, jobs: int = 1, progress: bo
         if name not in protocols:
             raise ReproError(f"unknown variant {name!r} (known: {', '.join(protocols)})",
                              str(path))
-    for name in chosen:
+    for name in [] if tables_only else chosen:
         _reuse_identical(protocols[name], out / name, out.parent)
         run_protocol(protocols[name], out / name, jobs=jobs, progress=progress)
     done = [n for n in protocols if (out / n / "metrics.csv").exists()]

@@ -340,3 +340,28 @@ def test_a_signal_during_a_trial_save_lands_after_the_files_are_written():
                 written.append("trial")
             written.append("after")  # never reached: the held signal stops the run here
     assert written == ["model", "trial"]
+
+
+def test_a_stop_that_lands_in_the_physics_is_raised_once_it_has_returned():
+    """Raised inside pymunk's callbacks or the compiled period, a stop was dropped by cffi or
+    aborted the process mid-step; it is held back and raised from the next Python code outside
+    the physics (the SIGALRM handler's look a few milliseconds on)."""
+    from types import SimpleNamespace
+
+    import pymunk
+
+    from repro.errors import StopSignal
+    from repro.pipeline.runner import _stop_signals
+
+    in_pymunk = SimpleNamespace(f_code=SimpleNamespace(co_filename=pymunk.__file__))
+    outside = SimpleNamespace(f_code=SimpleNamespace(co_filename=__file__))
+    with _stop_signals():
+        signal.setitimer(signal.ITIMER_REAL, 0)  # the test calls the handlers itself
+        signal.getsignal(signal.SIGINT)(signal.SIGINT, in_pymunk)  # held back, no raise
+        assert signal.getitimer(signal.ITIMER_REAL)[0] > 0  # a second look is scheduled
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.getsignal(signal.SIGALRM)(signal.SIGALRM, in_pymunk)  # still inside: again
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        with pytest.raises(StopSignal) as stop:
+            signal.getsignal(signal.SIGALRM)(signal.SIGALRM, outside)
+        assert stop.value.signum == signal.SIGINT
