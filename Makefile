@@ -4,7 +4,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: venv test test-fast mutation lint demo reproduce ablations investigation baselines model-free bench clean
+.PHONY: figures venv test test-fast mutation lint demo reproduce ablations investigation baselines model-free bench clean
 
 # The venv is rebuilt when missing or when pyproject.toml, setup.py or a file Cython compiles
 # (soccer_control.py with its .pxd, _chipmunk_calls.pyx: built into the source tree by the
@@ -93,6 +93,22 @@ investigation: $(STAMP)
 	$(BIN)/repro mechanisms results/soccer --course
 	$(BIN)/repro mechanisms results/tabletop --placements 81
 	$(BIN)/repro mechanisms results/tabletop --course
+
+# Every committed figure redrawn from the committed tables, running no trial: each results
+# directory's figures (repro plot), the side-by-side figures of the ablation, baseline and
+# model-free studies (repro ablate --tables-only) and the difficulty figures.
+RUN_DIRS = $(sort $(dir $(wildcard results/*/protocol.yaml results/*/*/protocol.yaml results/*/*/*/protocol.yaml)))
+figures: $(STAMP)
+	@set -e; for d in $(RUN_DIRS); do $(BIN)/repro plot $$d; done
+	@set -e; for f in protocols/ablations/*.yaml; do \
+	  $(BIN)/repro ablate $$f --out results/ablations/$$(basename $$f .yaml) --tables-only --quiet; \
+	done
+	$(BIN)/repro ablate protocols/baselines/tabletop.yaml --out results/baselines/tabletop --tables-only --quiet
+	$(BIN)/repro ablate protocols/baselines/soccer.yaml --out results/baselines/soccer --tables-only --quiet
+	$(BIN)/repro ablate protocols/model-free/tabletop.yaml --out results/model-free/tabletop --tables-only --quiet
+	$(BIN)/repro ablate protocols/model-free/soccer.yaml --out results/model-free/soccer --tables-only --quiet
+	$(BIN)/repro difficulty results/soccer results/tabletop --out results/difficulty/worlds
+	$(BIN)/repro difficulty $(dir $(SWEEP)) --behaviors shoot,pass --out results/difficulty/soccer-sweep
 
 # The closest prior methods side by side: learning rules and recognizers (protocols/baselines/).
 baselines: $(STAMP)
