@@ -172,3 +172,24 @@ def test_a_variant_equal_to_a_full_study_reuses_its_trials(tmp_path):
     assert json.loads((other / "zero" / "manifest.json").read_text())["trials_run"] == 0
     assert ((other / "zero" / "metrics.csv").read_bytes()
             == (out / "zero" / "metrics.csv").read_bytes())
+
+
+def test_tables_only_remakes_a_committed_study_from_its_metrics_alone(tmp_path):
+    """A committed ablation keeps its variants' tables but not their trial files: --tables-only
+    runs nothing and gives the committed side-by-side table back, byte for byte."""
+    import shutil
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[2]
+    committed = root / "results" / "ablations" / "tabletop-share"
+    out = tmp_path / "tabletop-share"
+    shutil.copytree(committed, out)
+    for name in ("ablation.md", "ablation.csv"):
+        (out / name).unlink()
+    result = CliRunner().invoke(main, ["ablate", str(root / "protocols" / "ablations" /
+                                                     "tabletop-share.yaml"),
+                                       "--out", str(out), "--tables-only", "--quiet"])
+    assert result.exit_code == 0, result.output
+    assert not any(out.glob("*/trials")), "nothing may run"
+    for name in ("ablation.md", "ablation.csv"):
+        assert (out / name).read_bytes() == (committed / name).read_bytes(), name
