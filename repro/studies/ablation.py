@@ -24,14 +24,8 @@ from typing import Annotated
 from pydantic import BeforeValidator, Field, ValidationError
 
 from repro.errors import ReproError
-from repro.pipeline.protocol import (
-    Protocol,
-    _as_tuple,
-    _Model,
-    _parse_yaml,
-    load_protocol,
-    read_text,
-)
+from repro.pipeline.protocol import Protocol, _parse_yaml, load_protocol, read_text
+from repro.pipeline.protocol_spec import _as_tuple, _Model
 
 Overrides = Annotated[tuple[str, ...], BeforeValidator(_as_tuple)]
 
