@@ -329,7 +329,8 @@ def test_a_signal_during_a_trial_save_lands_after_the_files_are_written():
     import signal as sig
 
     from repro.errors import StopSignal
-    from repro.pipeline.runner import _signals_held, _stop_signals
+    from repro.pipeline.stops import signals_held as _signals_held
+    from repro.pipeline.stops import stop_signals as _stop_signals
 
     written = []
     with pytest.raises(StopSignal):
@@ -351,7 +352,7 @@ def test_a_stop_that_lands_in_the_physics_is_raised_once_it_has_returned():
     import pymunk
 
     from repro.errors import StopSignal
-    from repro.pipeline.runner import _stop_signals
+    from repro.pipeline.stops import stop_signals as _stop_signals
 
     in_pymunk = SimpleNamespace(f_code=SimpleNamespace(co_filename=pymunk.__file__))
     outside = SimpleNamespace(f_code=SimpleNamespace(co_filename=__file__))
