@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from repro.learning.recognition import RECOGNIZERS, reliability
+from repro.learning.recognition import RECOGNIZERS, SteppedReliability, reliability
 from repro.schema import TIE_TOL
 
 
@@ -39,7 +39,7 @@ def matches(module, s: int, s_next: int) -> int:
 @RECOGNIZERS.register("action_matching", help="g up by beta where the observed move is one of "
                       "the module's greedy moves, down where it is not: the alternative the "
                       "paper argues against (section II-C, Fig. 4)")
-class ActionMatching:
+class ActionMatching(SteppedReliability):
     """Each module's reliability from matching the inferred moves against its greedy ones.
 
     Args:
@@ -48,14 +48,6 @@ class ActionMatching:
     """
 
     name = "action_matching"
-
-    def __init__(self, beta: float = 0.1, g0: float = 0.5):
-        self.beta = float(beta)
-        self.g0 = float(g0)
-
-    def params(self) -> dict:
-        """The constructor's keyword arguments."""
-        return {"beta": self.beta, "g0": self.g0}
 
     def reliabilities(self, modules, states, values=None) -> np.ndarray:
         """(M, T) ``g`` of every module over one demonstration.

@@ -67,9 +67,22 @@ def time_above(g, threshold: float, dt: float) -> float:
     return float(np.count_nonzero(g[1:] > threshold)) * float(dt)
 
 
+class SteppedReliability:
+    """What the recognizers that move ``g`` by fixed steps share: the step ``beta`` and the
+    start ``g0`` (``ValueRise``, ``ActionMatching``)."""
+
+    def __init__(self, beta: float = 0.1, g0: float = 0.5):
+        self.beta = float(beta)
+        self.g0 = float(g0)
+
+    def params(self) -> dict:
+        """The constructor's keyword arguments."""
+        return {"beta": self.beta, "g0": self.g0}
+
+
 @RECOGNIZERS.register("value_rise", help="the paper's reliability g: up by beta while the "
                       "value read rises, down while it falls (section II-C)")
-class ValueRise:
+class ValueRise(SteppedReliability):
     """The paper's recognizer behind one interface with ``InversePlanning``: each module's
     reliability ``g`` of its own ``V'`` along the demonstration (``reliability``).
 
@@ -79,14 +92,6 @@ class ValueRise:
     """
 
     name = "value_rise"
-
-    def __init__(self, beta: float = 0.1, g0: float = 0.5):
-        self.beta = float(beta)
-        self.g0 = float(g0)
-
-    def params(self) -> dict:
-        """The constructor's keyword arguments."""
-        return {"beta": self.beta, "g0": self.g0}
 
     def reliabilities(self, modules, states, values) -> np.ndarray:
         """(M, T) ``g`` of every module over one demonstration.
