@@ -105,6 +105,8 @@ figures: $(STAMP)
 	done
 	$(BIN)/repro ablate protocols/baselines/tabletop.yaml --out results/baselines/tabletop --tables-only --quiet
 	$(BIN)/repro ablate protocols/baselines/soccer.yaml --out results/baselines/soccer --tables-only --quiet
+	$(BIN)/repro baselines protocols/baselines/tabletop.yaml --out results/baselines/tabletop --figures-only
+	$(BIN)/repro baselines protocols/baselines/soccer.yaml --out results/baselines/soccer --figures-only
 	$(BIN)/repro ablate protocols/model-free/tabletop.yaml --out results/model-free/tabletop --tables-only --quiet
 	$(BIN)/repro ablate protocols/model-free/soccer.yaml --out results/model-free/soccer --tables-only --quiet
 	$(BIN)/repro difficulty results/soccer results/tabletop --out results/difficulty/worlds

@@ -44,15 +44,21 @@ def ablate(ablation, out, jobs, variants, quiet, tables_only):
               help="Folder of the variants, as given to `repro ablate` [default: "
               "runs/<folder>/<file name>, as there].")
 @click.option("--no-plots", is_flag=True, help="Write the tables but not the figures.")
+@click.option("--figures-only", is_flag=True, help="Only redraw the figures, from the variants' "
+              "metrics.csv (a committed study keeps no models, which the tables need).")
 @user_errors
-def baselines(ablation, out, no_plots):
+def baselines(ablation, out, no_plots, figures_only):
     """Tabulate a finished baselines study (run it first with `repro ablate ABLATION`): each
     learning rule's advantage over learning alone, and each recognizer's period rate, accuracy
     and latency, also on noisier demonstrations. Writes baselines.md, baselines.csv, figures/."""
     from repro.studies.baselines import run_baselines_report
 
     out_dir = Path(out) if out else study_dir(ablation)
-    path = run_baselines_report(ablation, out_dir, plots=not no_plots)
+    path = run_baselines_report(ablation, out_dir, plots=not no_plots,
+                                figures_only=figures_only)
+    if figures_only:
+        click.echo(f"figures in {out_dir / 'figures'}/")
+        return
     click.echo(path.read_text(), nl=False)
     click.echo(f"wrote {path} and baselines.csv" + ("" if no_plots else ", figures/")
                + f" in {out_dir}/", err=True)

@@ -250,8 +250,12 @@ def baselines_markdown(world: str, advantage: list[dict], recog: list[dict]) -> 
     return "\n".join(lines) + "\n"
 
 
-def run_baselines_report(ablation_file: str, out: Path, plots: bool = True) -> Path:
-    """Write baselines.md and baselines.csv (and figures) for a finished baselines ablation."""
+def run_baselines_report(ablation_file: str, out: Path, plots: bool = True,
+                         figures_only: bool = False) -> Path:
+    """Write baselines.md and baselines.csv (and figures) for a finished baselines ablation.
+    With ``figures_only`` only the figures are drawn, from the variants' metrics.csv (the
+    tables' noisy-demonstration rows need the trained models, which a committed study does
+    not keep)."""
     from repro.fileio import atomic_write_text, csv_text
 
     spec, protocols = load_ablation(ablation_file)
@@ -261,8 +265,13 @@ def run_baselines_report(ablation_file: str, out: Path, plots: bool = True) -> P
                          f"{ablation_file}` first", str(out))
     first = next(iter(protocols.values()))
     methods = tuple(first.evaluation.recognizers) or (first.recognition.method,)
-    advantage = ablation_rows(out, spec.variants)
     paper = "paper" if "paper" in spec.variants else next(iter(spec.variants))
+    if figures_only:
+        from repro.analysis.plots import plot_baselines
+
+        plot_baselines(out, list(spec.variants), methods, paper)
+        return out / "baselines.md"
+    advantage = ablation_rows(out, spec.variants)
     recog = recognizer_rows(out / paper, methods) + noisy_rows(out / paper, methods)
     text = baselines_markdown(first.world.name, advantage, recog)
     readings = reading_rows(out / paper)
