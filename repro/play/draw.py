@@ -56,6 +56,9 @@ def draw_field(pygame, surface, view: View, world, frame, font) -> None:
         else:
             pygame.draw.line(surface, shape.edge, view.px(*shape.xy), view.px(*shape.size),
                              shape.width)
+        if shape.label and shape.kind != "disc":  # a disc writes its own
+            img = font.render(shape.label, True, shape.ink)
+            surface.blit(img, img.get_rect(center=view.px(*shape.centre())))
     key = font.render(ROBOT_KEY.replace("the demonstrator", "you"), True, (60, 60, 60))
     surface.blit(key, (FIELD_PX - 10 - key.get_width(), 28))  # under the title line
 
@@ -69,7 +72,7 @@ def _disc(pygame, surface, view, shape, font):
         pygame.draw.circle(surface, shape.edge, c, r, shape.width)
     if shape.label:
         img = font.render(shape.label, True, shape.ink)
-        surface.blit(img, img.get_rect(center=c))
+        surface.blit(img, img.get_rect(center=c))  # c: the disc's centre, shape.centre()
 
 
 def draw_panel(pygame, surface, left: int, height: int, trace, times, t_max: float,

@@ -138,6 +138,14 @@ class Shape:
     label: str = ""
     ink: tuple[int, int, int] = (255, 255, 255)
 
+    def centre(self) -> tuple[float, float]:
+        """Where the label goes: a disc's centre, a rectangle's or a line's middle."""
+        if self.kind == "disc":
+            return self.xy
+        if self.kind == "rect":
+            return (self.xy[0] + self.size[0] / 2, self.xy[1] + self.size[1] / 2)
+        return ((self.xy[0] + self.size[0]) / 2, (self.xy[1] + self.size[1]) / 2)
+
 
 class World(Protocol):
     """The world contract. Members: ``repro.worlds.WORLDS`` (``SoccerWorld``,

@@ -270,21 +270,19 @@ class GridWorld:
         return (-0.2, self.width + 0.2), (-0.2, self.height + 0.2)
 
     def sketch(self, frame: Frame, actor: str = "other") -> list[Shape]:
-        """The floor, the cell lines, the goal cells (lettered with their behavior's initial),
+        """The floor, the goal cells (lettered with their behavior's initial), the cell lines,
         the walls and the agent of ``frame`` (learner tan, other grey), back to front."""
         check_actor(actor)
         w, h = self.width, self.height
         line = (176, 168, 144)
         out = [Shape("rect", (0.0, 0.0), (float(w), float(h)), fill=(244, 241, 234))]
-        for (_, x, y) in self.params.goals:
-            out.append(Shape("rect", (float(x), float(y)), (1.0, 1.0), fill=(255, 215, 0)))
+        for (name, x, y) in self.params.goals:
+            out.append(Shape("rect", (float(x), float(y)), (1.0, 1.0), fill=(255, 215, 0),
+                             label=name[:1].upper(), ink=(0, 0, 0)))
         out += [Shape("line", (float(i), 0.0), (float(i), float(h)), edge=line)
                 for i in range(w + 1)]
         out += [Shape("line", (0.0, float(j)), (float(w), float(j)), edge=line)
                 for j in range(h + 1)]
-        for (name, x, y) in self.params.goals:
-            out.append(Shape("rect", (x + 0.5, y + 0.5), (0.0, 0.0), label=name[:1].upper(),
-                             ink=(0, 0, 0)))
         out.append(Shape("rect", (0.0, 0.0), (float(w), float(h)), edge=(74, 64, 48), width=3))
         ax, ay = (float(v) for v in frame["agent"])
         fill = (200, 161, 101) if actor == "learner" else (128, 128, 128)

@@ -63,7 +63,7 @@ def draw_world(ax, world: World, frame: Frame, actor: str = "other"):
             ax.plot([s.xy[0], s.size[0]], [s.xy[1], s.size[1]], color=_rgb(s.edge),
                     lw=s.width, zorder=z)
         if s.label:
-            ax.text(*s.xy, s.label, ha="center", va="center", color=_rgb(s.ink), fontsize=8,
+            ax.text(*s.centre(), s.label, ha="center", va="center", color=_rgb(s.ink), fontsize=8,
                     zorder=z)
     (x0, x1), (y0, y1) = world.view()
     ax.set_xlim(x0, x1)

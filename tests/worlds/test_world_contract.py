@@ -215,3 +215,9 @@ def test_a_field_in_no_table_is_the_worlds_own_mistake():
 
     with pytest.raises(TypeError, match=r"P\.b is in no validation table"):
         P()
+
+
+def test_a_label_goes_at_its_shape_s_centre():
+    assert Shape("rect", (1.0, 2.0), (2.0, 4.0), label="T").centre() == (2.0, 4.0)
+    assert Shape("disc", (1.0, 2.0), (0.3, 0.3), label="O").centre() == (1.0, 2.0)
+    assert Shape("line", (0.0, 0.0), (2.0, 4.0)).centre() == (1.0, 2.0)
