@@ -132,22 +132,6 @@ DEMOS = {
 }
 
 
-@pytest.fixture(scope="module")
-def models_file(tmp_path_factory):
-    from repro.pipeline.protocol import protocol_from_data
-    from repro.pipeline.runner import run_protocol
-
-    out = tmp_path_factory.mktemp("m") / "run"
-    proto = protocol_from_data({
-        "name": "m", "world": {"name": "soccer"}, "episodes": 2, "seeds": 1,
-        "conditions": {"self": [{"learn": 2}]},
-        "evaluation": {"placements": 2, "demonstrations": 1, "steps": 5},
-        "learner": {"episode_steps": 5},
-    })
-    run_protocol(proto, out, jobs=1, progress=False, plots=False)
-    return out / "models" / "self-seed0.npz"
-
-
 @pytest.mark.parametrize("case", sorted(DEMOS))
 def test_malformed_demonstration_file_exits_2(tmp_path, models_file, case):
     path = tmp_path / f"{case}.jsonl"
