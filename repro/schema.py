@@ -20,11 +20,30 @@ RECOGNITION_THRESHOLD = 0.7
 
 METRICS = ("success_rate", "recognition_performance", "recognition_period_rate")
 
-# metrics.csv: one row per trial, evaluation point and behavior.
+# metrics.csv: one row per trial, evaluation point and behavior; the contract's columns, which
+# every reader requires, come first.
 METRIC_COLUMNS = ("condition", "seed", "episode", "own_episodes", "behavior", *METRICS)
 
+# The named answer's accuracy: the share of the test demonstrations of the row's behavior whose
+# answer under ``recognition.answer`` is exactly that behavior (a tie or none is wrong). Written
+# right after the contract columns; results written before it existed lack it, and their
+# readers skip it.
+ANSWER_ACCURACY = "recognition_answer_accuracy"
+
+# Every measure a run writes, in the column order of metrics.csv (the recognizer columns of
+# ``evaluation.recognizers`` follow them).
+MEASURES = (*METRICS, ANSWER_ACCURACY)
+RUN_COLUMNS = (*METRIC_COLUMNS, ANSWER_ACCURACY)
+
+
+def measures_of(row) -> tuple[str, ...]:
+    """The measures of ``MEASURES`` that a metric row (or a header's set of names) holds: all
+    of them for a run of this version, the paper's three for one written before the answer's
+    accuracy was a column."""
+    return tuple(m for m in MEASURES if m in row)
+
 # Written per recognizer named in ``evaluation.recognizers`` (columns ``<method>_<measure>``,
-# after the contract columns): the same two measures as the contract's, and
+# after ``RUN_COLUMNS``): the same two measures as the contract's, and
 # ``accuracy``, the share of test demonstrations whose recognized behavior (highest period rate)
 # is the one shown, and ``latency``, seconds to the first step where the shown behavior is
 # recognized (above the threshold, and no other behavior higher), the demonstration's length

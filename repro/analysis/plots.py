@@ -27,9 +27,9 @@ from matplotlib.figure import Figure
 
 from repro.analysis.tables import (
     METRIC_LABELS,
-    METRICS,
     behaviors_of,
     conditions_of,
+    ordered_unique,
     read_metrics,
     read_traces,
     recognition_threshold,
@@ -39,7 +39,7 @@ from repro.analysis.tables import (
 from repro.errors import ReproError
 from repro.fileio import atomic_write_bytes
 from repro.palette import CONDITION_COLORS, colors_for
-from repro.schema import RECOGNITION_THRESHOLD
+from repro.schema import ANSWER_ACCURACY, RECOGNITION_THRESHOLD
 
 #: rcParams on top of matplotlib's defaults for every figure :func:`plot_all` writes.
 STYLE = {
@@ -130,7 +130,7 @@ def plot_metric(rows: Sequence[dict], metric: str, x: str = "episode", ax=None,
         panel.set_title(behavior)
         panel.set_xlabel(X_LABELS[x])
         panel.set_ylabel(label)
-        if metric in ("success_rate", "recognition_period_rate"):
+        if metric in ("success_rate", "recognition_period_rate", ANSWER_ACCURACY):
             panel.set_ylim(-0.05, 1.05)
     if axes and behaviors:
         handles, labels = axes[0].get_legend_handles_labels()
@@ -222,7 +222,8 @@ def draw_all(figures: str | os.PathLike, metric_rows: Sequence[dict],
              trace_rows: Sequence[dict] = (), world: str | None = None,
              threshold: float = RECOGNITION_THRESHOLD) -> list[Path]:
     """Every figure of one run's rows into the folder ``figures``, each as PNG and PDF:
-    ``<metric>`` and ``<metric>_own`` (against own learning episodes) for the three measures,
+    ``<metric>`` and ``<metric>_own`` (against own learning episodes) for every measure the
+    rows hold (the paper's three and, from runs that wrote it, the named answer's accuracy),
     and ``trace_<behavior>`` for every demonstrated behavior in ``trace_rows``. Returns the
     paths written; ``ReproError`` naming the folder when it cannot be made or written."""
     out = Path(figures)
@@ -234,7 +235,7 @@ def draw_all(figures: str | os.PathLike, metric_rows: Sequence[dict],
     summary = summary_rows(metric_rows)
     paths: list[Path] = []
     with matplotlib.style.context(["default", STYLE]):
-        for metric in METRICS:
+        for metric in ordered_unique(r["metric"] for r in summary):
             for x, suffix in (("episode", ""), ("own_episodes", "_own")):
                 axes = plot_metric(summary, metric, x=x, world=world)
                 if axes:

@@ -4,8 +4,9 @@
 Rows are plain dicts with typed values. Three kinds flow through this module:
 
 - metric rows (``metrics.csv``): ``condition, seed, episode, own_episodes, behavior`` and the
-  three measures of docs/method.md#metrics, one row per condition x seed x evaluation point x
-  behavior;
+  measures of docs/method.md#metrics (the paper's three and the named answer's accuracy, which
+  a directory written before that column existed lacks), one row per condition x seed x
+  evaluation point x behavior;
 - trace rows (``traces.csv``): each module's value V' and reliability g at every step of one
   demonstration per behavior;
 - summary rows (:func:`summary_rows`): one per condition x behavior x evaluation point x measure,
@@ -31,11 +32,14 @@ from repro.analysis.stats import rng_for, summarize
 from repro.errors import ReproError
 from repro.fileio import atomic_write_text
 from repro.schema import (
+    ANSWER_ACCURACY,
+    MEASURES,
     METRIC_COLUMNS,
     METRICS,
     RECOGNITION_THRESHOLD,
     SUMMARY_COLUMNS,
     TRACE_COLUMNS,
+    measures_of,
 )
 
 #: Human names of the measures, with units, for tables and axis labels.
@@ -43,10 +47,11 @@ METRIC_LABELS = {
     "success_rate": "success rate",
     "recognition_performance": "recognition performance [s]",
     "recognition_period_rate": "recognition period rate",
+    ANSWER_ACCURACY: "named-answer accuracy",
 }
 
 _METRICS_TYPES = {"seed": int, "episode": int, "own_episodes": int,
-                  **{m: float for m in METRICS}}
+                  **{m: float for m in MEASURES}}
 _TRACES_TYPES = {"seed": int, "episode": int, "step": int, "t": float, "value": float,
                  "reliability": float}
 
@@ -171,8 +176,13 @@ def is_summary(rows: Sequence[dict]) -> bool:
     return bool(rows) and "metric" in rows[0] and "mean" in rows[0]
 
 
-def summary_rows(metric_rows: Sequence[dict], metrics: Sequence[str] = METRICS) -> list[dict]:
+def summary_rows(metric_rows: Sequence[dict], metrics: Sequence[str] | None = None
+                 ) -> list[dict]:
     """Aggregate metric rows over seeds: one row per condition x behavior x episode x metric.
+
+    ``metrics`` defaults to the measures the rows hold (``repro.schema.measures_of``): the
+    four a run writes, or the paper's three of a directory written before the answer's
+    accuracy was a column.
 
     Each row holds ``condition, behavior, episode, metric, mean, std, ci_low, ci_high, n`` (see
     :func:`repro.analysis.stats.summarize`) and ``own_episodes``, the mean over seeds of the own
@@ -182,6 +192,8 @@ def summary_rows(metric_rows: Sequence[dict], metrics: Sequence[str] = METRICS) 
     """
     if is_summary(metric_rows):
         return list(metric_rows)
+    if metrics is None:
+        metrics = measures_of(metric_rows[0]) if metric_rows else METRICS
     groups: dict[tuple, list[dict]] = {}
     for row in metric_rows:
         groups.setdefault((row["condition"], row["behavior"], row["episode"]), []).append(row)
@@ -244,7 +256,7 @@ def _cell(stats: dict | None) -> str:
 
 def summary_markdown(rows: Sequence[dict], episodes: Sequence[int] | None = None,
                      title: str | None = None) -> str:
-    """Markdown tables of the three measures at chosen evaluation points.
+    """Markdown tables of the measures at chosen evaluation points.
 
     rows: metric rows (or ready summary rows). One table per measure; a row per behavior x
     episode; a column per condition holding ``mean ± std [95% CI] (n=..)`` over seeds.

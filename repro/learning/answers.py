@@ -41,6 +41,19 @@ def recognized_set(g: np.ndarray, threshold: float) -> list[tuple[int, ...]]:
     return [tuple(int(i) for i in np.flatnonzero(above[:, t])) for t in range(g.shape[1])]
 
 
+def named_right(answer: tuple[int, ...], shown: int) -> bool:
+    """Whether ``answer`` (a rule's tuple of module indices) names exactly module ``shown``:
+    a tie, even one that includes it, and no answer are wrong."""
+    return tuple(answer) == (shown,)
+
+
+def answer_label(answer: tuple[int, ...], names) -> str:
+    """The answer as one word for tables: the behavior's name, ``tie`` or ``none``."""
+    if not answer:
+        return "none"
+    return names[answer[0]] if len(answer) == 1 else "tie"
+
+
 def _argmax_all(scores: dict[int, float]) -> tuple[int, ...]:
     """Every key with the highest score (exact comparison: the scores are counts over the
     same length, or reliabilities rounded to a fixed number of decimals)."""

@@ -17,7 +17,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from repro.learning import Quantizer
-from repro.learning.recognizers import Recognition
+from repro.learning.answers import named_right
+from repro.learning.recognizers import Recognition, Trace
 from repro.pipeline import seeds
 from repro.pipeline.protocol import Protocol
 from repro.pipeline.rollouts import (
@@ -29,6 +30,7 @@ from repro.pipeline.rollouts import (
     simulate_rollouts,
 )
 from repro.pipeline.sources import ExpertSource, Observed
+from repro.schema import ANSWER_ACCURACY
 from repro.worlds import World, make_world
 
 
@@ -162,13 +164,13 @@ class Evaluator:
         every module along the first test demonstration of each behavior)."""
         s = self.setup
         recog = self.recognition
-        cols = [s.goal_col[i] for i in range(len(modules))]
         per_behavior: dict[int, list] = {j: [] for j in range(len(modules))}
         trace_rows = []
         for j_demo, demo in self.demos:
-            tr = recog.trace(modules, demo.state_vars, demo.goals[:, cols])
+            tr, answer = self.read(modules, demo)
             g = tr.reliability[j_demo]
-            per_behavior[j_demo].append((recog.time_above(g, demo.dt), recog.period_rate(g)))
+            per_behavior[j_demo].append((recog.time_above(g, demo.dt), recog.period_rate(g),
+                                         float(named_right(answer, j_demo))))
             if traces and not any(r["demo_behavior"] == modules[j_demo].name
                                   for r in trace_rows):
                 for i, mod in enumerate(modules):
@@ -187,14 +189,27 @@ class Evaluator:
                 "condition": condition, "seed": seed, "episode": episode, "own_episodes": own,
                 "behavior": m.name,
                 "success_rate": wins / len(s.placements),
-                "recognition_performance": float(np.mean([a for a, _ in rec])) if rec else 0.0,
-                "recognition_period_rate": float(np.mean([b for _, b in rec])) if rec else 0.0,
+                "recognition_performance": float(np.mean([a for a, _, _ in rec])) if rec else 0.0,
+                "recognition_period_rate": float(np.mean([b for _, b, _ in rec])) if rec else 0.0,
+                ANSWER_ACCURACY: float(np.mean([c for _, _, c in rec])) if rec else 0.0,
             }
             for name, measures in extra.items():
                 for key, value in measures[j].items():
                     row[f"{name}_{key}"] = value
             rows.append(row)
         return rows, trace_rows
+
+    def read(self, modules: Sequence, demo: Observed) -> tuple[Trace, tuple[int, ...]]:
+        """One test demonstration as the learner's recognition reads it: its trace, and the
+        answer its ``recognition.answer`` rule names (module indices: one, a tie, or none)."""
+        goals = demo.goals[:, [self.setup.goal_col[i] for i in range(len(modules))]]
+        tr = self.recognition.trace(modules, demo.state_vars, goals)
+        return tr, self.recognition.answer(tr.reliability, goals)
+
+    def answers(self, modules: Sequence) -> list[tuple[int, tuple[int, ...]]]:
+        """(module shown, answer named) for every test demonstration, in order: what the
+        ``recognition_answer_accuracy`` column counts, and ``repro report``'s confusion."""
+        return [(j, self.read(modules, demo)[1]) for j, demo in self.demos]
 
     def recognizer_measures(self, recognition: Recognition, modules: Sequence) -> list[dict]:
         """Per module j, the means over the test demonstrations of behavior j of the measures

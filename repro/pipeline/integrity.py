@@ -33,7 +33,7 @@ import numpy as np
 
 from repro.errors import ReproError
 from repro.pipeline.protocol import Protocol
-from repro.schema import METRIC_COLUMNS, METRICS, TRACE_COLUMNS
+from repro.schema import MEASURES, RUN_COLUMNS, TRACE_COLUMNS, measures_of
 
 # The stem of a trial's files: ``<condition>-seed<k>`` (condition names are letters, digits,
 # ``_`` and ``-``, so the last ``-seed`` splits it).
@@ -81,13 +81,17 @@ def check_metric_rows(rows, protocol: Protocol, condition: str, seed: int) -> st
     expected = implied_metric_keys(protocol, condition)
     seen = set()
     for i, row in enumerate(rows):
-        if not isinstance(row, dict) or any(c not in row for c in METRIC_COLUMNS):
-            return f"metric row {i} lacks columns of metrics.csv"
+        if not isinstance(row, dict):
+            return f"metric row {i} is not a row of metrics.csv"
+        lacking = [c for c in RUN_COLUMNS if c not in row]
+        if lacking:
+            # A trial of an earlier version lacks the newest measure: recomputed, not trusted
+            return f"metric row {i} lacks {', '.join(lacking)} of metrics.csv"
         if row["condition"] != condition or row["seed"] != seed:
             return f"metric row {i} is of {row['condition']}-seed{row['seed']}"
         if not all(_finite_number(row[c], integer=True) for c in ("episode", "own_episodes")):
             return f"metric row {i}: episode and own_episodes must be integers"
-        if not all(_finite_number(row[m]) for m in METRICS):
+        if not all(_finite_number(row[m]) for m in MEASURES):
             return f"metric row {i}: a measure is not a finite number"
         key = (row["episode"], row["behavior"])
         if expected.get(key) != row["own_episodes"] or key in seen:
@@ -219,11 +223,13 @@ def trial_identities(trials: Path) -> dict[str, Path]:
 @dataclass(frozen=True)
 class Results:
     """One results directory read once and checked: its resolved protocol, its metric rows
-    (typed, as :func:`repro.analysis.tables.read_metrics` gives them) and its trace rows."""
+    (typed, as :func:`repro.analysis.tables.read_metrics` gives them), its trace rows and,
+    when read from disk, its ``path`` (where its models lie)."""
 
     protocol: Protocol
     metrics: list[dict]
     traces: list[dict]
+    path: Path | None = None
 
     @property
     def world(self) -> str:
@@ -253,7 +259,7 @@ def check_results(protocol: Protocol, metrics: Sequence[dict], traces: Sequence[
             raise ReproError(f"behavior {row['behavior']!r} is not one of protocol.yaml "
                              f"(world {protocol.world.name}: {', '.join(behaviors)}); the "
                              "rows and the protocol are of different runs", place)
-        for m in METRICS:
+        for m in measures_of(row):
             if not math.isfinite(row[m]):
                 raise ReproError(f"{m}: {row[m]!r} is not a finite number (repro writes "
                                  "none); the file was edited or damaged", place)
@@ -325,7 +331,7 @@ def read_results(results_dir: str | os.PathLike) -> Results:
     protocol = load_protocol(path / "protocol.yaml")
     traces = read_traces(path / "traces.csv")
     check_results(protocol, metrics, traces, str(path), lines)
-    return Results(protocol, metrics, traces)
+    return Results(protocol, metrics, traces, path)
 
 
 def nested_run(path: Path) -> Path | None:

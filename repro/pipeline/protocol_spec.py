@@ -169,7 +169,8 @@ class RecognitionSpec(_Model):
     inverse_planning: InversePlanningSpec = Field(default_factory=InversePlanningSpec)
     answer: AnswerRule = Field(
         "rewarded", description="the rule that names one behavior per demonstration "
-        "(repro recognize, repro play, repro answers): rewarded, period_rate or final")
+        "(metrics.csv's recognition_answer_accuracy, repro recognize, repro play, repro "
+        "answers): rewarded, period_rate or final")
 
     def options(self, method: str) -> dict[str, Any]:
         """Settings of recognizer ``method``."""
@@ -369,9 +370,11 @@ class Protocol(_Model):
         data.pop("seeds")
         # A recorded file is identified by its content, not by where it lies.
         data["observation"].pop("demonstrations")
-        # The answer rule names demonstrations for a reader (repro recognize, play, answers);
-        # no trial row depends on it.
-        data["recognition"].pop("answer")
+        # The answer rule decides recognition_answer_accuracy, so another rule is another
+        # identity; at its default it is left out, so protocols that do not name it keep the
+        # identity they had before that column existed.
+        if data["recognition"]["answer"] == RecognitionSpec.model_fields["answer"].default:
+            data["recognition"].pop("answer")
         data["repro_version"] = __version__
         text = json.dumps(data, sort_keys=True, separators=(",", ":"))
         return hashlib.sha256(text.encode()).hexdigest()[:16]

@@ -27,7 +27,7 @@ from repro.pipeline import executors, integrity
 from repro.pipeline.protocol import Protocol
 from repro.pipeline.stops import signals_held, stop_signals
 from repro.pipeline.trial import TrialResult, evaluation_points
-from repro.schema import METRIC_COLUMNS, TRACE_COLUMNS, recognizer_columns
+from repro.schema import RUN_COLUMNS, TRACE_COLUMNS, recognizer_columns
 
 # What a run writes at the top of its directory (besides identity.json and protocol.yaml);
 # --force into another protocol's directory removes them with the old trials.
@@ -513,7 +513,7 @@ def aggregate(results: ResultsDir, protocol: Protocol, keys: Sequence[TrialKey],
         traces.extend(data["traces"])
         diagnostics[key.stem] = data["diagnostics"]
     path = results.path
-    columns = METRIC_COLUMNS + recognizer_columns(protocol.evaluation.recognizers)
+    columns = RUN_COLUMNS + recognizer_columns(protocol.evaluation.recognizers)
     storage.atomic_write_text(path / "metrics.csv", storage.csv_text(columns, metrics))
     storage.atomic_write_text(path / "traces.csv", storage.csv_text(TRACE_COLUMNS, traces))
     storage.write_json(path / "diagnostics.json", diagnostics)

@@ -92,19 +92,21 @@ def test_every_rule_is_registered_and_the_protocol_validates_against_them(tmp_pa
         load_protocol(path)
 
 
-def test_the_answer_rule_leaves_identities_and_saved_models_as_they_were(tmp_path):
-    # No trial row depends on the answer rule: the committed runs keep their identity, and a
-    # models file keeps the rule only when it is not the default.
+def test_the_default_answer_rule_leaves_identities_and_saved_models_as_they_were(tmp_path):
+    # The rule decides recognition_answer_accuracy, so another rule is another protocol; at
+    # its default it is left out: the committed runs keep their identity, and a models file
+    # keeps the rule only when it is not the default.
     for name in ("soccer-quick", "tabletop-quick"):
         stored = json.loads((ROOT / "results" / name / "identity.json").read_text())["identity"]
         assert load_protocol(ROOT / "protocols" / f"{name}.yaml").identity() == stored
     assert "answer" not in saved_recognition(RecognitionSpec())
     assert saved_recognition(RecognitionSpec(answer="final"))["answer"] == "final"
-    path = tmp_path / "p.yaml"
-    path.write_text("name: p\nworld: {name: tabletop}\nrecognition: {answer: final}\n")
     base = tmp_path / "q.yaml"
     base.write_text("name: p\nworld: {name: tabletop}\n")
-    assert load_protocol(path).identity() == load_protocol(base).identity()
+    for rule, same in (("final", False), ("period_rate", False), ("rewarded", True)):
+        path = tmp_path / f"{rule}.yaml"
+        path.write_text(f"name: p\nworld: {{name: tabletop}}\nrecognition: {{answer: {rule}}}\n")
+        assert (load_protocol(path).identity() == load_protocol(base).identity()) is same
 
 
 def _repro(*args, cwd):
