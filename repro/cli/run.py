@@ -114,15 +114,16 @@ def plot(results_dir):
 @user_errors
 def report(results_dir, out):
     """Print, for each claim of the paper (C1-C6), the measured quantity with its 95% interval
-    over seeds and a verdict, from the CSV files of RESULTS_DIR."""
+    over seeds and a verdict, from the CSV files of RESULTS_DIR; then, per condition, which
+    behavior each trial's final modules name for its test demonstrations (shown x named)."""
     from repro.fileio import atomic_write_text
     from repro.pipeline.integrity import read_results
-    from repro.pipeline.runner import report as claims_report
+    from repro.studies.answers import report as full_report
 
     results = read_results(Path(results_dir))
     if out:
         check_output_file(out, "--out")
-    text = claims_report(results)
+    text = full_report(results)
     click.echo(text, nl=False)
     if out:
         atomic_write_text(Path(out), text)

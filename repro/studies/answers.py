@@ -22,7 +22,7 @@ import numpy as np
 
 from repro.analysis.stats import bootstrap_ci
 from repro.errors import ReproError
-from repro.learning.answers import ANSWERS, DEFAULT_ANSWER
+from repro.learning.answers import ANSWERS, DEFAULT_ANSWER, answer_label
 from repro.pipeline.models import load_models
 from repro.studies.recognize import recognition_settings
 
@@ -61,12 +61,6 @@ def why_wrong(g: np.ndarray, flags: np.ndarray, shown: int, threshold: float) ->
 
 BUDGET_COLUMNS = ("view", "condition", "seed", "shown", "demonstrations", "steps",
                   "above", "lost_before_first_rise", "lost_after")
-
-
-def _named(indices: tuple[int, ...], names: list[str]) -> str:
-    if not indices:
-        return "none"
-    return names[indices[0]] if len(indices) == 1 else "tie"
 
 
 def _share(x: float) -> str:
@@ -140,7 +134,7 @@ def answer_rows(results_dir: str | Path, rules: tuple[str, ...] | None = None,
                 flags = all_flags[:, cols]
                 g = recognition.trace(modules, x, flags).reliability
                 for rule in rules:
-                    named = _named(ANSWERS.member(rule).factory(g, flags, thr), mod_names)
+                    named = answer_label(ANSWERS.member(rule).factory(g, flags, thr), mod_names)
                     counts[(rule, shown, named)] = counts.get((rule, shown, named), 0) + 1
                     if rule == DEFAULT_ANSWER and named != shown and own is not None:
                         key = (shown, why_wrong(g, flags, own, thr))
@@ -246,17 +240,118 @@ def answers_markdown(rows: list[dict], budget: list[dict], why: list[dict], worl
     lines.append("")
     for condition in conditions:
         for rule in rules:
-            named_all = shown_all + ["tie", "none"]
             lines += [f"## {condition}, rule `{rule}`: shown x named (share of demonstrations)",
-                      "", "| shown \\ named | " + " | ".join(named_all) + " |",
-                      "|---|" + "---|" * len(named_all)]
-            for shown in shown_all:
-                sel = [r for r in rows if (r["condition"], r["rule"], r["shown"]) ==
-                       (condition, rule, shown)]
-                total = sum(r["count"] for r in sel) or 1
-                share = {n: sum(r["count"] for r in sel if r["named"] == n) / total
-                         for n in named_all}
-                lines.append(f"| {shown} | " + " | ".join(_share(share[n]) for n in named_all)
-                             + " |")
-            lines.append("")
+                      "", *confusion_lines(rows, condition, rule, shown_all), ""]
     return "\n".join(lines)
+
+
+def confusion_lines(rows: list[dict], condition: str, rule: str, shown_all: list[str]
+                    ) -> list[str]:
+    """The Markdown table shown x named of answer rows (``COLUMNS``) of one condition and rule,
+    pooled over seeds: per shown behavior, the share of its demonstrations named each behavior,
+    ``tie`` or ``none``, and how many demonstrations that is."""
+    named_all = shown_all + ["tie", "none"]
+    lines = ["| shown \\ named | " + " | ".join(named_all) + " | demonstrations |",
+             "|---|" + "---|" * len(named_all) + "---:|"]
+    for shown in shown_all:
+        sel = [r for r in rows if (r["condition"], r["rule"], r["shown"]) ==
+               (condition, rule, shown)]
+        total = sum(r["count"] for r in sel)
+        share = {n: sum(r["count"] for r in sel if r["named"] == n) / (total or 1)
+                 for n in named_all}
+        lines.append(f"| {shown} | " + " | ".join(_share(share[n]) for n in named_all)
+                     + f" | {total} |")
+    return lines
+
+
+# ---------------------------------------------------------------------------------------------
+# The trials' own test sets (``repro report``)
+
+TEST_VIEW = "test"  # the view of rows from a trial's fixed recognition test set
+
+
+def test_set_rows(results) -> list[dict]:
+    """Answer rows (``COLUMNS``, view ``test``, the protocol's ``recognition.answer``) of the
+    trials' own recognition test sets at the last evaluation point: per (condition, seed), the
+    final modules ``models/<condition>-seed<k>.npz`` name each of that seed's fixed test
+    demonstrations (``EvaluationSetup.test_demonstrations``, the ones whose named answers the
+    ``recognition_answer_accuracy`` column of ``metrics.csv`` counts), through the evaluator's
+    own reading (``Evaluator.answers``). ``results``: an ``integrity.Results`` read from a
+    directory (``integrity.read_results``).
+
+    Returns ``[]`` when the directory has no ``models/`` folder at all (its tables were copied
+    without the models); ``ReproError`` naming the file when one trial's models file is
+    missing, damaged or of another protocol."""
+    from repro.pipeline.components import build_recognition
+    from repro.pipeline.evaluation import EvaluationSetup, Evaluator
+    from repro.pipeline.integrity import Damaged, check_model
+
+    protocol = results.protocol
+    models_dir = Path(results.path) / "models"
+    if not models_dir.is_dir():
+        return []
+    rule = protocol.recognition.answer
+    recognition = build_recognition(protocol.recognition)
+    names = list(protocol.behavior_names())
+    order = {n: k for k, n in enumerate([*names, "tie", "none"])}
+    rows = []
+    for seed in range(protocol.seeds):
+        evaluator = None  # the seed's test set, made once for its conditions
+        for condition in sorted(protocol.conditions):
+            path = models_dir / f"{condition}-seed{seed}.npz"
+            try:
+                check_model(path, protocol)
+            except Damaged as exc:
+                raise ReproError(f"{exc}: the confusion of the named answer is computed from "
+                                 "every trial's final modules; rerun `repro run` into this "
+                                 "directory", str(path)) from None
+            _, modules, _ = load_models(path)
+            if evaluator is None:
+                evaluator = Evaluator(EvaluationSetup(protocol, seed), recognition)
+            counts: dict[tuple[str, str], int] = {}
+            for j, answer in evaluator.answers(modules):
+                key = (names[j], answer_label(answer, names))
+                counts[key] = counts.get(key, 0) + 1
+            rows += [{"view": TEST_VIEW, "condition": condition, "seed": seed, "rule": rule,
+                      "shown": shown, "named": named, "count": n}
+                     for (shown, named), n in sorted(counts.items(), key=lambda kv: (
+                         order[kv[0][0]], order[kv[0][1]]))]
+    return rows
+
+
+def test_set_markdown(rows: list[dict], results) -> str:
+    """The ``repro report`` section of ``test_set_rows``: per condition, the confusion shown x
+    named pooled over seeds (every seed has as many test demonstrations of each behavior, so
+    a diagonal share is the mean over seeds of ``recognition_answer_accuracy`` at the last
+    evaluation point)."""
+    protocol = results.protocol
+    rule = protocol.recognition.answer
+    last = {c: max(r["episode"] for r in results.metrics if r["condition"] == c)
+            for c in protocol.conditions}
+    lines = [f"## The named answer at the last evaluation point ({results.world})", ""]
+    if not rows:
+        return "\n".join(lines + [
+            "No `models/` here: the confusion of the named answer is computed from every "
+            "trial's final modules (`models/<condition>-seed<k>.npz`), which this copy of the "
+            "results lacks.", ""])
+    seeds = len({r["seed"] for r in rows})
+    lines += [f"Each trial's final modules name its own fixed recognition test set "
+              f"(`evaluation.demonstrations` = {protocol.evaluation.demonstrations} expert "
+              f"demonstration(s) of every behavior, seen through the noisy observer) under "
+              f"`recognition.answer: {rule}`; shares pooled over {seeds} seed(s). The diagonal "
+              f"is the mean of `recognition_answer_accuracy` at the last evaluation point; a "
+              "tie or none is wrong.", ""]
+    for condition in sorted(protocol.conditions):
+        lines += [f"### {condition} (episode {last[condition]}): shown x named", "",
+                  *confusion_lines(rows, condition, rule, list(protocol.behavior_names())), ""]
+    return "\n".join(lines)
+
+
+def report(results) -> str:
+    """``repro report``: the claims of the paper measured on a directory's rows
+    (``runner.report``), then the confusion of the named answer (``test_set_markdown``).
+    ``results``: an ``integrity.Results`` read from the directory."""
+    from repro.pipeline.runner import report as claims_report
+
+    return (claims_report(results) + "\n"
+            + test_set_markdown(test_set_rows(results), results))

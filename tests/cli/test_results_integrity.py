@@ -408,12 +408,16 @@ def test_report_and_plot_refuse_what_does_not_match_its_protocol(tmp_path, comma
 
 def test_report_is_the_claims_a_run_writes(tmp_path):
     """From the committed tables alone, ``repro report`` gives the claims section of the
-    committed summary.md (which the run made from its rows in memory)."""
+    committed summary.md (which the run made from its rows in memory), then says that the
+    confusion of the named answer needs the models this copy lacks. The committed tables
+    were written before metrics.csv had recognition_answer_accuracy: read all the same."""
     d = _results(tmp_path)
     result = cli("report", d)
     assert result.exit_code == 0, result.output
     claims = (QUICK / "summary.md").read_text().split("\n# Claims of the paper", 1)[1]
-    assert result.output == "# Claims of the paper" + claims
+    text, answers = result.output.split("\n## The named answer at the last evaluation point", 1)
+    assert text == "# Claims of the paper" + claims
+    assert answers.startswith(" (soccer)\n\nNo `models/` here")
 
 
 # ---------------------------------------------------------------------------------------------
