@@ -147,3 +147,33 @@ def test_atomic_write_leaves_only_the_file(tmp_path):
     assert os.listdir(tmp_path) == ["out.md"]
     assert target.read_bytes() == b"c\n"
     assert target.stat().st_mode & 0o400
+
+
+def _with_answer_column(text: str, values) -> str:
+    """METRICS with recognition_answer_accuracy appended, one value per row."""
+    lines = text.splitlines()
+    return "\n".join([lines[0] + ",recognition_answer_accuracy",
+                      *(f"{line},{v}" for line, v in zip(lines[1:], values, strict=True))]) + "\n"
+
+
+def test_the_answer_accuracy_is_summarized_where_the_rows_have_it(tmp_path):
+    old = read_metrics(write(tmp_path, METRICS))
+    assert "recognition_answer_accuracy" not in old[0]
+    assert {r["metric"] for r in summary_rows(old)} == {
+        "success_rate", "recognition_performance", "recognition_period_rate"}
+    assert "named-answer accuracy" not in summary_markdown(old)
+    new = read_metrics(write(tmp_path, _with_answer_column(
+        METRICS, ["0.0", "0.5", "1.0", "0.5", "0.0", "0.0", "0.5", "1.0"]), "new.csv"))
+    assert new[2]["recognition_answer_accuracy"] == 1.0
+    summary = summary_rows(new)
+    # metric order: the column order of metrics.csv, the new measure last
+    assert [r["metric"] for r in summary[:4]] == [
+        "success_rate", "recognition_performance", "recognition_period_rate",
+        "recognition_answer_accuracy"]
+    # pass at 15: 1.0 and 0.5 -> mean 0.75
+    text = summary_markdown(new, episodes=[15])
+    assert "## named-answer accuracy" in text
+    assert "| pass | 15 | 0.75 ± 0.354 [0.5, 1] (n=2) |" in text
+    out = tmp_path / "summary.csv"
+    write_summary_csv(new, out)
+    assert "self,pass,15,recognition_answer_accuracy,0.75,0.353553,0.5,1,2" in out.read_text()

@@ -174,6 +174,13 @@ def _wrong_episode(d):
     return d
 
 
+def _before_the_answer_column(d):
+    """A trial as written before metrics.csv had recognition_answer_accuracy."""
+    for row in d["metrics"]:
+        del row["recognition_answer_accuracy"]
+    return d
+
+
 TRIAL_DAMAGE = {
     "zero_bytes": lambda p: p.write_bytes(b""),
     "truncated": lambda p: _cut(p, 0.5),
@@ -185,6 +192,7 @@ TRIAL_DAMAGE = {
     "nan_measure": _trial_edit(_nan_measure),
     "text_measure": _trial_edit(_text_measure),
     "wrong_own_episodes": _trial_edit(_wrong_episode),
+    "written_before_the_answer_column": _trial_edit(_before_the_answer_column),
     "traces_null": _trial_edit(lambda d: {**d, "traces": None}),
 }
 
@@ -418,6 +426,46 @@ def test_report_is_the_claims_a_run_writes(tmp_path):
     text, answers = result.output.split("\n## The named answer at the last evaluation point", 1)
     assert text == "# Claims of the paper" + claims
     assert answers.startswith(" (soccer)\n\nNo `models/` here")
+
+
+def _drop_column(p: Path, name: str) -> None:
+    lines = [line.split(",") for line in p.read_text().splitlines()]
+    k = lines[0].index(name)
+    p.write_text("".join(",".join(f[:k] + f[k + 1:]) + "\n" for f in lines))
+
+
+@pytest.mark.slow  # draws two directories' figures
+def test_plot_draws_the_answer_accuracy_only_where_the_rows_have_it(tmp_path, run_dir):
+    """Tables written before metrics.csv had recognition_answer_accuracy are plotted without
+    its figure; a run of this version has it and gets it."""
+    old = tmp_path / "old"
+    shutil.copytree(run_dir, old)
+    shutil.rmtree(old / "figures", ignore_errors=True)
+    _drop_column(old / "metrics.csv", "recognition_answer_accuracy")
+    assert cli("plot", old).exit_code == 0
+    assert not list((old / "figures").glob("recognition_answer_accuracy*"))
+    assert (old / "figures" / "recognition_period_rate.png").is_file()
+    assert cli("plot", run_dir).exit_code == 0
+    assert {p.name for p in (run_dir / "figures").glob("recognition_answer_accuracy*")} == {
+        f"recognition_answer_accuracy{s}.{e}" for s in ("", "_own") for e in ("png", "pdf")}
+
+
+def test_report_and_plot_refuse_an_answer_accuracy_that_is_not_a_number(run_dir):
+    header = (run_dir / "metrics.csv").read_text().splitlines()[0].split(",")
+    _replace_field(run_dir / "metrics.csv", 3, header.index("recognition_answer_accuracy"),
+                   "nan")
+    for command in ("report", "plot"):
+        one_line_error(cli(command, run_dir), "metrics.csv:3",
+                       "recognition_answer_accuracy", "finite")
+
+
+def test_report_ends_with_the_named_answer_of_every_condition(run_dir):
+    result = cli("report", run_dir)
+    assert result.exit_code == 0, result.output
+    answers = result.output.split("\n## The named answer at the last evaluation point", 1)[1]
+    for condition in ("observation", "self"):
+        assert f"### {condition} (episode 2): shown x named" in answers
+    assert "| shown \\ named | approach_goal | shoot | tie | none | demonstrations |" in answers
 
 
 # ---------------------------------------------------------------------------------------------
