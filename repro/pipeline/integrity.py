@@ -13,6 +13,11 @@ Two directions, one set of rules:
   once into :class:`Results`, checking that ``protocol.yaml`` loads, that ``metrics.csv`` holds
   exactly the rows the protocol implies with finite numbers and behaviors of the protocol's
   world, and that ``traces.csv`` is present and of the same trials.
+
+Measures added after a directory was written (``recognition_answer_accuracy``): a
+``metrics.csv`` without the column is read without it (its readers summarize and draw the
+measures it has), while a trial file without it is damaged, so a resumed run computes it
+rather than write a ``metrics.csv`` where some trials lack a column.
 """
 
 from __future__ import annotations
