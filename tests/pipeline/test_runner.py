@@ -53,7 +53,8 @@ def test_every_file_of_the_contract_exists(run_dir):
     for name in ("protocol.yaml", "manifest.json", "metrics.csv", "summary.csv", "summary.md",
                  "traces.csv", "models/self-seed0.npz", "models/observation-seed1.npz",
                  "figures/success_rate.png", "figures/success_rate.pdf",
-                 "figures/recognition_performance.png", "figures/recognition_period_rate.png"):
+                 "figures/recognition_performance.png", "figures/recognition_period_rate.png",
+                 "figures/recognition_answer_accuracy.png"):
         assert (run_dir / name).is_file(), name
     manifest = json.loads((run_dir / "manifest.json").read_text())
     assert {"versions", "git", "command", "seeds", "seconds", "host"} <= set(manifest)
@@ -62,7 +63,9 @@ def test_every_file_of_the_contract_exists(run_dir):
 
 def test_metrics_have_the_contract_columns_and_values_in_range(run_dir):
     with open(run_dir / "metrics.csv") as fh:
-        assert fh.readline().strip().split(",") == METRIC_COLUMNS
+        # the contract's columns first; the named answer's accuracy follows them
+        assert fh.readline().strip().split(",") == [*METRIC_COLUMNS,
+                                                    "recognition_answer_accuracy"]
     rows = read_csv(run_dir / "metrics.csv")
     # 2 conditions x 2 seeds x 3 evaluation points (0, 3, 6) x 2 behaviors
     assert len(rows) == 24
@@ -70,6 +73,8 @@ def test_metrics_have_the_contract_columns_and_values_in_range(run_dir):
     for r in rows:
         assert 0 <= float(r["success_rate"]) <= 1
         assert 0 <= float(r["recognition_period_rate"]) <= 1
+        # one test demonstration per behavior (tiny_soccer): named right or not
+        assert r["recognition_answer_accuracy"] in ("0.0", "1.0")
         assert 0 <= float(r["recognition_performance"]) <= 40 * 0.2 + 1
         assert int(r["own_episodes"]) <= int(r["episode"])
     obs = [r for r in rows if r["condition"] == "observation" and r["episode"] == "6"]
