@@ -5,7 +5,7 @@ The trial loop talks to a ``Learner`` through five calls, in the order it runs t
 (the modules' states of what the robot sees), ``act`` (the target module's exploring choice),
 ``update`` (one own transition, taught to every module: shared experience), ``end_episode``
 and, for what it watched, ``observe`` then ``assimilate`` (attribution of the whole history and
-planning). What kind of module learns (``learner.kind``), how observation enters it
+planning). ``period`` reports each control period of a held action. What kind of module learns (``learner.kind``), how observation enters it
 (``learner.observation_rule``) and how it recognizes (``recognition``) are members of
 registries; the loop never asks which.
 """
@@ -19,6 +19,7 @@ import numpy as np
 from repro.learning.module import BehaviorModule
 from repro.learning.observation import ObservationHistory, observe_trajectory_rewards
 from repro.learning.recognizers import Recognition
+from repro.learning.sharing import ActingHold
 from repro.learning.tabular import LEARNER_KINDS
 from repro.schema import RECOGNITION_THRESHOLD
 
@@ -42,19 +43,22 @@ class Learner:
         recognition: how the learner recognizes what it watches (used for attribution).
         cutoff: a trajectory is attributed by recognition when the module's period rate on
             it is at least this.
-        plan_every: ``"episode"`` or ``"step"``.
+        plan_every: ``"episode"``, ``"step"`` or ``"never"`` (the caller plans).
         collapse_repeats: passed to ``set_observed``.
+        sharing: how a hold becomes every module's transitions (a member of
+            ``SHARED_HOLDS``, ``learner.shared_hold``); by default ``ActingHold()``.
     """
 
     def __init__(self, modules: Sequence, rule, recognition: Recognition,
                  cutoff: float = RECOGNITION_THRESHOLD, plan_every: str = "episode",
-                 collapse_repeats: bool = False):
+                 collapse_repeats: bool = False, sharing=None):
         self.modules = list(modules)
         self.rule = rule
         self.recognition = recognition
         self.cutoff = float(cutoff)
         self.plan_every = plan_every
         self.collapse_repeats = collapse_repeats
+        self.sharing = sharing if sharing is not None else ActingHold()
         self.history = ObservationHistory()
         self.attributed: list[list[int]] = [[] for _ in self.modules]
         self.decisions = 0
@@ -73,11 +77,18 @@ class Learner:
         action = module.epsilon_greedy(states[target], epsilon, rng)
         self.decisions += 1
         self.untried_decisions += not module.tried(states[target])[action]
+        self.sharing.decide(self.modules, target, states, action)
         return action
+
+    def period(self, state_vars: np.ndarray, latched: np.ndarray) -> None:
+        """One control period of the held action: ``state_vars`` (n_vars,) at its end,
+        ``latched`` (M,) bool in module order, the goals that held at some substep of it."""
+        self.sharing.period(self.modules, state_vars, latched)
 
     def update(self, states: Sequence[int], action: int, state_vars: np.ndarray,
                latched: np.ndarray) -> None:
-        """One own transition, taught to every module in its own projection.
+        """The end of one held action: one own transition, taught to every module in its own
+        projection (how, ``self.sharing`` says).
 
         Args:
             states: each module's state when the action began.
@@ -85,15 +96,12 @@ class Learner:
             state_vars: (n_vars,) where the hold ended.
             latched: (M,) bool, in module order: which goals held at some substep of it.
         """
-        for j, m in enumerate(self.modules):
-            if states[j] == m.goal:
-                continue  # a step that began at the goal teaches nothing (docs/method.md)
-            nxt = m.goal if latched[j] else m.project(state_vars, False)
-            m.record(states[j], action, nxt)
+        self.sharing.end_hold(self.modules, states, action, state_vars, latched)
         if self.plan_every == "step":
             self.plan()
 
     def end_episode(self) -> None:
+        self.sharing.end_episode(self.modules)
         if self.plan_every == "episode":
             self.plan()
 

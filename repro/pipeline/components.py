@@ -11,6 +11,7 @@ from repro.learning.answers import ANSWERS
 from repro.learning.learners import LEARNER_KINDS, Learner
 from repro.learning.observation import OBSERVATION_RULES
 from repro.learning.recognizers import RECOGNIZERS, VALUE_READINGS, Recognition
+from repro.learning.sharing import SHARED_HOLDS
 from repro.pipeline.evaluation import EvaluationSetup
 from repro.pipeline.protocol import Protocol, RecognitionSpec
 from repro.pipeline.sources import SOURCES
@@ -41,7 +42,8 @@ def build_learner(protocol: Protocol, setup: EvaluationSetup,
                                  **options) for lay in setup.layouts]
     return Learner(modules, rule, build_recognition(protocol.recognition),
                    cutoff=protocol.observation.attribution_cutoff, plan_every=spec.plan_every,
-                   collapse_repeats=protocol.observation.collapse_repeats)
+                   collapse_repeats=protocol.observation.collapse_repeats,
+                   sharing=SHARED_HOLDS.make(spec.shared_hold, max_hold=setup.hold_limit))
 
 
 def build_source(protocol: Protocol, setup: EvaluationSetup):

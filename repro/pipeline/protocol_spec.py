@@ -74,6 +74,7 @@ ObservationRule = Annotated[str, _member_of("repro.learning.observation:OBSERVAT
 RecognitionMethod = Annotated[str, _member_of("repro.learning.recognizers:RECOGNIZERS")]
 ValueReading = Annotated[str, _member_of("repro.learning.recognizers:VALUE_READINGS")]
 AnswerRule = Annotated[str, _member_of("repro.learning.answers:ANSWERS")]
+SharedHold = Annotated[str, _member_of("repro.learning.sharing:SHARED_HOLDS")]
 
 
 class QLearningSpec(_Model):
@@ -114,6 +115,10 @@ class LearnerSpec(_Model):
     untried: Literal["self_loop", "zero"] = "self_loop"
     action_hold: Literal["until_change", "fixed"] = "until_change"
     max_hold: int = Field(10, ge=1, le=1000, description="control periods an action is held")
+    shared_hold: SharedHold = Field(
+        "acting", description="what a module that did not choose the action records of a "
+        "hold: the acting module's hold as one transition (acting), or a transition wherever "
+        "its own hold would have ended (own: its state changes, its goal, max_hold periods)")
     plan_every: Literal["episode", "step"] = "episode"
     bins: int | dict[str, int] | None = Field(
         None, description="bins per variable: one number for all, or per variable name"
@@ -372,6 +377,10 @@ class Protocol(_Model):
         # The answer rule names demonstrations for a reader (repro recognize, play, answers);
         # no trial row depends on it.
         data["recognition"].pop("answer")
+        # Written only where it is not the reading every earlier result was made under, so
+        # those results keep their identity.
+        if data["learner"]["shared_hold"] == "acting":
+            data["learner"].pop("shared_hold")
         data["repro_version"] = __version__
         text = json.dumps(data, sort_keys=True, separators=(",", ":"))
         return hashlib.sha256(text.encode()).hexdigest()[:16]

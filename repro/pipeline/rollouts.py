@@ -52,20 +52,24 @@ class GreedyPolicy:
 
 
 def hold(world: World, module, col: int, episode, action: int, s_target: int,
-         steps_left: int, limit: int):
+         steps_left: int, limit: int, on_period: Callable | None = None):
     """Run ``action`` for one control period, or (``limit`` > 1, ``until_change``) until
     ``module``'s state changes from ``s_target``, its goal (world column ``col``) holds,
     ``limit`` periods pass or ``steps_left`` run out. Returns (state vars (n_vars,), goal flags
     now (n_behaviors,), goal flags latched during the hold (n_behaviors,), periods). The
     learning side's hold: every module learns from the period, so every flag is computed (a
-    greedy rollout reads only its own, through ``Episode.advance``)."""
+    greedy rollout reads only its own, through ``Episode.advance``). ``on_period(x, flags)``,
+    if given, is told every period's state vars and the goal flags latched in that period."""
     latched = np.zeros(len(world.behaviors), dtype=bool)
     periods = 0
     while True:
-        latched |= episode.step(action, stop_on=col)
+        now = episode.step(action, stop_on=col)
+        latched |= now
         periods += 1
         frame = episode.frame()
         x = world.state_vars(frame)
+        if on_period is not None:
+            on_period(x, now)
         if latched[col] or periods >= min(limit, steps_left):
             break
         if module.project(x, False) != s_target:

@@ -70,12 +70,16 @@ def learning_episode(setup: EvaluationSetup, learner: Learner, target: int, epsi
     frame = episode.frame()
     x, flags = world.state_vars(frame), world.goals(frame)[cols]
     steps, paid = 0, np.zeros(len(cols), dtype=bool)
+
+    def period(x_now: np.ndarray, flags_now: np.ndarray) -> None:
+        learner.period(x_now, flags_now[cols])
+
     while steps < setup.learn_steps and not flags[target]:
         s = learner.states(x, flags)
         action = learner.act(target, s, epsilon, rng)
         x, now, latched, periods = hold(world, learner.modules[target], cols[target], episode,
                                         action, s[target], setup.learn_steps - steps,
-                                        setup.hold_limit)
+                                        setup.hold_limit, period)
         steps += periods
         flags = now[cols]
         learner.update(s, action, x, latched[cols])

@@ -142,3 +142,13 @@ def test_behaviors_default_to_all_of_the_world(world, first):
     p = protocol_from_data({"name": "t", "world": {"name": world}})
     assert p.behavior_names()[0] == first and len(p.behavior_names()) in (4, 5)
     assert p.shown_behaviors() == p.behavior_names()
+
+
+def test_shared_hold_enters_the_identity_only_when_not_acting(tmp_path):
+    path = write(tmp_path, GOOD)
+    base = load_protocol(path)
+    assert base.learner.shared_hold == "acting"
+    assert load_protocol(path, ["learner.shared_hold=acting"]).identity() == base.identity()
+    assert load_protocol(path, ["learner.shared_hold=own"]).identity() != base.identity()
+    with pytest.raises(ReproError, match="learner.shared_hold.*unknown value 'mine'"):
+        load_protocol(path, ["learner.shared_hold=mine"])

@@ -133,11 +133,12 @@ def test_every_family_is_one_registry_and_saved_names_come_from_it():
     from repro.learning.backups import BACKUPS, ImplicitImitationBackup, PaperBackup
     from repro.learning.model_free import DynaQModule, QLearningModule
     from repro.learning.module import BehaviorModule
+    from repro.learning.sharing import SHARED_HOLDS
     from repro.pipeline.sources import SOURCES
     from repro.worlds import WORLDS
 
     for family in (WORLDS, LEARNER_KINDS, BACKUPS, OBSERVATION_RULES, RECOGNIZERS,
-                   VALUE_READINGS, SOURCES):
+                   VALUE_READINGS, SOURCES, SHARED_HOLDS):
         assert isinstance(family, Registry) and family.names()
         assert len(family.help_text().splitlines()) == len(family.names())
     assert LEARNER_KINDS.names() == ("model_based", "q_learning", "dyna_q")
