@@ -256,3 +256,69 @@ def fig4(results_dir, demos):
 
     run_fig4(results_dir, demos=demos)
     click.echo(f"Fig. 4 in {results_dir}/ (fig4.md, fig4.csv, figures/fig4.png)")
+
+
+@main.command()
+@click.argument("protocol", type=click.Path(dir_okay=False))
+@click.option("--behavior", default="approach_ball", show_default=True,
+              help="The module to follow.")
+@click.option("--condition", default="observation", show_default=True,
+              help="Whose learning to replay.")
+@click.option("--seed", type=click.IntRange(0), default=0, show_default=True,
+              help="The trial's seed index.")
+@click.option("--bins", default="0,1", show_default=True, metavar="S[,S...]",
+              help="The module's states to read its model at.")
+@click.option("--compare", type=click.IntRange(0), default=None, metavar="EPISODE",
+              help="Also name the placements the greedy policy reaches its goal from at this "
+              "evaluation point and no longer at the last [default: the point of highest "
+              "success].")
+@click.option("--set", "overrides", multiple=True, metavar="KEY.PATH=VALUE",
+              help="Override a protocol key, e.g. --set learner.shared_hold=own (repeatable).")
+@click.option("--out", type=click.Path(file_okay=False), required=True,
+              help="Folder of holds.csv and holds.md.")
+@user_errors
+def holds(protocol, behavior, condition, seed, bins, compare, overrides, out):
+    """Follow one module of one trial of PROTOCOL through its learning: at every evaluation
+    point, where its transitions near its goal came from (holds it chose, or other modules'),
+    where they went, Q and the greedy action per bin, and its greedy success; and what its
+    greedy rollouts do where they fail at the end. Writes holds.csv and holds.md."""
+    from repro.cli.base import load_cli_protocol
+    from repro.fileio import csv_text
+    from repro.studies.holds import FOLLOW_COLUMNS, holds_report
+
+    try:
+        states = tuple(int(b) for b in bins.split(",") if b.strip())
+    except ValueError:
+        raise ReproError(f"not a list of state indices: {bins!r}", "--bins") from None
+    proto = load_cli_protocol(protocol, overrides)
+    rows, text = holds_report(proto, condition, seed, behavior, states, compare)
+    _write_tables(Path(out), "holds", csv_text(FOLLOW_COLUMNS, rows), text)
+
+
+@main.command()
+@click.argument("protocol", type=click.Path(dir_okay=False))
+@click.option("--episodes", type=click.IntRange(1), default=10000, show_default=True,
+              help="Exploratory episodes (random actions, round-robin practice).")
+@click.option("--results", type=click.Path(file_okay=False), default=None,
+              help="A results directory of the same protocol whose final learners are set "
+              "beside the ceiling [default: none].")
+@click.option("--set", "overrides", multiple=True, metavar="KEY.PATH=VALUE",
+              help="Override a protocol key (repeatable).")
+@click.option("--out", type=click.Path(file_okay=False), required=True,
+              help="Folder of ceiling.csv and ceiling.md.")
+@user_errors
+def ceiling(protocol, episodes, results, overrides, out):
+    """The ceiling of PROTOCOL's state space: each module's greedy success over the evaluation
+    placements when its model is estimated from EPISODES exploratory episodes with shared
+    experience, beside the final learners of --results and the scripted expert. Writes
+    ceiling.csv and ceiling.md."""
+    from repro.cli.base import load_cli_protocol
+    from repro.fileio import csv_text
+    from repro.studies.ceiling import COLUMNS, ceiling_markdown, ceiling_rows
+
+    if results and not (Path(results) / "metrics.csv").is_file():
+        raise ReproError("no metrics.csv here (not a results directory)", results)
+    proto = load_cli_protocol(protocol, overrides)
+    rows = ceiling_rows(proto, episodes, results)
+    title = f"{proto.name}, learner.shared_hold: {proto.learner.shared_hold}"
+    _write_tables(Path(out), "ceiling", csv_text(COLUMNS, rows), ceiling_markdown(rows, title))
