@@ -9,6 +9,7 @@ world:
 behaviors: [approach_ball, approach_goal, approach_teammate, shoot, pass]
 learner:
   episode_steps: 100
+  shared_hold: acting     # 0.1 recorded the acting module's hold for every module
 recognition:
   value: binned
 evaluation:

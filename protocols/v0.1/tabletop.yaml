@@ -6,6 +6,7 @@ world:
 behaviors: [red_to_magenta, red_to_cyan, blue_to_magenta, blue_to_cyan]
 learner:
   episode_steps: 60
+  shared_hold: acting     # 0.1 recorded the acting module's hold for every module
 recognition:
   value: binned
 evaluation:

@@ -116,9 +116,9 @@ class LearnerSpec(_Model):
     action_hold: Literal["until_change", "fixed"] = "until_change"
     max_hold: int = Field(10, ge=1, le=1000, description="control periods an action is held")
     shared_hold: SharedHold = Field(
-        "acting", description="what a module that did not choose the action records of a "
-        "hold: the acting module's hold as one transition (acting), or a transition wherever "
-        "its own hold would have ended (own: its state changes, its goal, max_hold periods)")
+        "own", description="what a module that did not choose the action records of a hold: "
+        "a transition wherever its own hold would have ended (own: its state changes, its "
+        "goal, max_hold periods), or the acting module's hold as one transition (acting)")
     plan_every: Literal["episode", "step"] = "episode"
     bins: int | dict[str, int] | None = Field(
         None, description="bins per variable: one number for all, or per variable name"
@@ -377,8 +377,8 @@ class Protocol(_Model):
         # The answer rule names demonstrations for a reader (repro recognize, play, answers);
         # no trial row depends on it.
         data["recognition"].pop("answer")
-        # Written only where it is not the reading every earlier result was made under, so
-        # those results keep their identity.
+        # Left out where it is the reading every result before own became the default used,
+        # so those results keep their identity under a protocol that pins it.
         if data["learner"]["shared_hold"] == "acting":
             data["learner"].pop("shared_hold")
         data["repro_version"] = __version__

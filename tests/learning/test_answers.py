@@ -97,7 +97,9 @@ def test_the_answer_rule_leaves_identities_and_saved_models_as_they_were(tmp_pat
     # models file keeps the rule only when it is not the default.
     for name in ("soccer-quick", "tabletop-quick"):
         stored = json.loads((ROOT / "results" / name / "identity.json").read_text())["identity"]
-        assert load_protocol(ROOT / "protocols" / f"{name}.yaml").identity() == stored
+        # (made under learner.shared_hold: acting, the default before own)
+        assert load_protocol(ROOT / "protocols" / f"{name}.yaml",
+                             ["learner.shared_hold=acting"]).identity() == stored
     assert "answer" not in saved_recognition(RecognitionSpec())
     assert saved_recognition(RecognitionSpec(answer="final"))["answer"] == "final"
     path = tmp_path / "p.yaml"

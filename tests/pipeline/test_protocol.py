@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import json
+from pathlib import Path
+
 import pytest
 from pydantic import ValidationError
 
@@ -147,8 +150,13 @@ def test_behaviors_default_to_all_of_the_world(world, first):
 def test_shared_hold_enters_the_identity_only_when_not_acting(tmp_path):
     path = write(tmp_path, GOOD)
     base = load_protocol(path)
-    assert base.learner.shared_hold == "acting"
-    assert load_protocol(path, ["learner.shared_hold=acting"]).identity() == base.identity()
-    assert load_protocol(path, ["learner.shared_hold=own"]).identity() != base.identity()
+    assert base.learner.shared_hold == "own"
+    assert load_protocol(path, ["learner.shared_hold=acting"]).identity() != base.identity()
+    # results made before the key existed keep their identity under the reading they used
+    committed = Path(__file__).resolve().parents[2] / "results" / "soccer"
+    recorded = json.loads((committed / "identity.json").read_text())["identity"]
+    pinned = load_protocol(committed / "protocol.yaml", ["learner.shared_hold=acting"])
+    assert pinned.identity() == recorded
     with pytest.raises(ReproError, match="learner.shared_hold.*unknown value 'mine'"):
         load_protocol(path, ["learner.shared_hold=mine"])
+

@@ -32,6 +32,9 @@ GRID = {
     "conditions": {"self": [{"learn": 6}], "observation": [{"observe": 3}, {"learn": 3}]},
     "evaluation": {"demonstrations": 1},
     "observation": {"expert_noise": 0.0},
+    # the journal replays below count one transition per decision for every module: the
+    # acting reading (tests/learning/test_sharing.py works out the own reading by hand)
+    "learner": {"shared_hold": "acting"},
     "episodes": 60, "seeds": 1,
 }
 WORLD = gw.GridWorld()
@@ -189,7 +192,8 @@ def test_every_module_records_every_own_decision(runs, condition):
 
 
 def test_fixed_hold_records_one_transition_per_period():
-    data = {**GRID, "learner": {"action_hold": "fixed"}, "episodes": 12}
+    data = {**GRID, "learner": {"action_hold": "fixed", "shared_hold": "acting"},
+            "episodes": 12}
     result, protocol, journal = trial(data, "self")
     episodes = learning_episodes(journal)
     assert result.diagnostics["decisions"] == sum(len(ep["steps"]) for ep in episodes)
@@ -326,7 +330,7 @@ def left_share_once_learned(journal) -> tuple[float, int]:
 @pytest.mark.parametrize("epsilon", [0.0, 0.5, 1.0])
 def test_exploration_happens_at_the_configured_rate(epsilon):
     data = {**GRID, "behaviors": ["west"], "episodes": 80,
-            "learner": {"action_hold": "fixed", "epsilon": epsilon},
+            "learner": {"action_hold": "fixed", "epsilon": epsilon, "shared_hold": "acting"},
             "conditions": {"self": [{"learn": 20}]}}
     result, _, journal = trial(data, "self")
     share, n = left_share_once_learned(journal)
@@ -471,7 +475,8 @@ def test_real_worlds_share_experience_and_attribute_by_goal(world, behaviors):
     data = {"name": "tiny-real", "world": {"name": world}, "behaviors": behaviors,
             "conditions": {"observation": [{"observe": 2}, {"learn": 2}]},
             "evaluation": {"placements": 4, "demonstrations": 1, "steps": 30},
-            "learner": {"episode_steps": 30}, "episodes": 4, "seeds": 1}
+            "learner": {"episode_steps": 30, "shared_hold": "acting"}, "episodes": 4,
+            "seeds": 1}
     result = run_trial(protocol_from_data(data), "observation", 0)
     diag = result.diagnostics
     assert diag["decisions"] > 0
@@ -561,7 +566,8 @@ def test_the_learner_counts_untried_decisions_and_plans_when_told(plan_every):
     from repro.pipeline.components import build_learner
     from repro.pipeline.evaluation import EvaluationSetup
 
-    protocol = protocol_from_data({**GRID, "learner": {"plan_every": plan_every}})
+    protocol = protocol_from_data({**GRID, "learner": {"plan_every": plan_every,
+                                                          "shared_hold": "acting"}})
     setup = EvaluationSetup(protocol, 0)
     learner = build_learner(protocol, setup, np.random.default_rng(0))
     rng = np.random.default_rng(1)
