@@ -7,8 +7,11 @@
 # investigation` draws soccer's own advantage-against-difficulty curve
 # (results/difficulty/soccer-sweep.png) with each point's random-exploration success measured
 # anew on these placements (soccer-sweep.csv). Evaluation rollouts stay 100 periods long.
+# Committed results ran under learner.shared_hold=acting, the reading before own became the
+# default (docs/method.md, "Where a shared transition ends"); pinned so they rerun to
+# the same bytes, to be rerun under own.
 base: ../soccer.yaml
-overrides: [seeds=5, episodes=150, evaluation.placements=63, evaluation.demonstrations=1]
+overrides: [learner.shared_hold=acting, seeds=5, episodes=150, evaluation.placements=63, evaluation.demonstrations=1]
 variants:
   push_100: [world.params.ball_actions=push, learner.episode_steps=100]
   push_30: [world.params.ball_actions=push, learner.episode_steps=30]

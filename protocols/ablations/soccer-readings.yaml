@@ -2,8 +2,11 @@
 # evaluation placement (`repro ablate protocols/ablations/soccer-readings.yaml`): the ball
 # actions (position, the default, or push) and the value recognition and attribution read
 # (interpolated, the default, or binned).
+# Committed results ran under learner.shared_hold=acting, the reading before own became the
+# default (docs/method.md, "Where a shared transition ends"); pinned so they rerun to
+# the same bytes, to be rerun under own.
 base: ../soccer.yaml
-overrides: [seeds=5, evaluation.placements=126]
+overrides: [learner.shared_hold=acting, seeds=5, evaluation.placements=126]
 variants:
   default: []                                          # position, interpolated
   binned: [recognition.value=binned]

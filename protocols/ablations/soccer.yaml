@@ -2,11 +2,14 @@
 # (`repro ablate protocols/ablations/soccer.yaml`, or `make ablations`). Scale: 5 seeds per
 # condition and every 4th evaluation placement, enough to see which way each reading moves
 # observation's advantage; the default protocol is then run at full scale.
+# Committed results ran under learner.shared_hold=acting, the reading before own became the
+# default (docs/method.md, "Where a shared transition ends"); pinned so they rerun to
+# the same bytes, to be rerun under own.
 base: ../soccer.yaml
 # The readings varied below are pinned here to the defaults of docs/method.md, and the ball
 # actions and value reading to those of repro 0.1 (push, binned; their 0.2 defaults are compared
 # in soccer-readings.yaml), so every variant differs from `default` in exactly one reading.
-overrides: [world.params.ball_actions=push, recognition.value=binned,
+overrides: [learner.shared_hold=acting, world.params.ball_actions=push, recognition.value=binned,
             seeds=5, evaluation.placements=126, evaluation.demonstrations=1,
             learner.untried=self_loop, learner.action_hold=until_change,
             learner.eta_count=transition, observation.collapse_repeats=false,

@@ -1,10 +1,13 @@
 # Sensitivity of observation's advantage to the share of each 15-episode loop spent watching
 # (observe k, learn 15 - k), tabletop.
+# Committed results ran under learner.shared_hold=acting, the reading before own became the
+# default (docs/method.md, "Where a shared transition ends"); pinned so they rerun to
+# the same bytes, to be rerun under own.
 base: ../tabletop.yaml
 # The value reading of repro 0.1 (binned) pinned, so these tables reproduce as committed;
 # 0.2's default (interpolated) is compared in tabletop-readings.yaml. Other readings pinned
 # to the defaults of docs/method.md (see soccer.yaml in this folder).
-overrides: [recognition.value=binned,
+overrides: [learner.shared_hold=acting, recognition.value=binned,
             seeds=5, evaluation.demonstrations=1,
             learner.untried=self_loop, learner.action_hold=until_change,
             learner.eta_count=transition, observation.collapse_repeats=false,

@@ -4,8 +4,11 @@
 # two cores (a full-set soccer trial under the positioning reading costs about 3 CPU-minutes,
 # almost all of it greedy rollouts); the rules are compared with each other on the same
 # placements, seeds and demonstrations. See tabletop.yaml in this folder.
+# Committed results ran under learner.shared_hold=acting, the reading before own became the
+# default (docs/method.md, "Where a shared transition ends"); pinned so they rerun to
+# the same bytes, to be rerun under own.
 base: ../soccer.yaml
-overrides: [seeds=5, evaluation.placements=126,
+overrides: [learner.shared_hold=acting, seeds=5, evaluation.placements=126,
             "evaluation.recognizers=[value_rise, inverse_planning]"]
 variants:
   paper: [learner.observation_rule=paper]                            # V' = max(V, eta^n V^o)

@@ -2,8 +2,11 @@
 # (`make baselines`; `repro ablate` then `repro baselines` on this file). Each variant is one
 # learning rule for the observation condition; learning alone (`self`) is the same in all.
 # Both recognizers are measured at every evaluation point of every variant.
+# Committed results ran under learner.shared_hold=acting, the reading before own became the
+# default (docs/method.md, "Where a shared transition ends"); pinned so they rerun to
+# the same bytes, to be rerun under own.
 base: ../tabletop.yaml
-overrides: ["evaluation.recognizers=[value_rise, inverse_planning]"]
+overrides: [learner.shared_hold=acting, "evaluation.recognizers=[value_rise, inverse_planning]"]
 variants:
   paper: [learner.observation_rule=paper]                            # V' = max(V, eta^n V^o)
   implicit_imitation: [learner.observation_rule=implicit_imitation]  # Price & Boutilier 2003

@@ -3,8 +3,11 @@
 # this folder. The reduced evaluation set keeps the 30 trials within about 20 minutes on two
 # cores (a full-set soccer trial costs 3-5 CPU-minutes, almost all of it greedy rollouts); the
 # three learners are compared on identical placements, seeds and demonstrations.
+# Committed results ran under learner.shared_hold=acting, the reading before own became the
+# default (docs/method.md, "Where a shared transition ends"); pinned so they rerun to
+# the same bytes, to be rerun under own.
 base: ../soccer.yaml
-overrides: [seeds=5, evaluation.placements=126]
+overrides: [learner.shared_hold=acting, seeds=5, evaluation.placements=126]
 compare_to: model_based
 variants:
   model_based: [learner.kind=model_based]
