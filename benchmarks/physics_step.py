@@ -8,7 +8,7 @@ on other seeds (protocol ``seed`` 1 and 2), the spread a step's effect has to ex
     PYTHONPATH=. .venv/bin/python benchmarks/physics_step.py run --out /tmp/physics-step
     PYTHONPATH=. .venv/bin/python benchmarks/physics_step.py run --out DIR --worlds tabletop \\
         --steps 30 60 --control-seeds
-    # the markdown section (benchmarks/physics_step.md) from those JSONs
+    # the markdown section (in benchmarks/README.md) from those JSONs
     PYTHONPATH=. .venv/bin/python benchmarks/physics_step.py markdown --out /tmp/physics-step
 
 The step is ``world.params.physics_dt = 1/N`` for soccer (a period is whole substeps:
@@ -141,12 +141,16 @@ def quick_study(world_name: str, overrides: list[str], out: Path) -> tuple[list[
                                "ci_high", "verdict", "detail")} for c in table], seconds
 
 
-def measure(world_name: str, n: int, out: Path, seeds: int, seed: int = 0) -> dict:
+def measure(world_name: str, n: int, out: Path, seeds: int, seed: int = 0,
+            extra: tuple[str, ...] = ()) -> dict:
     """Everything for one world and step 1/n s; ``seed`` is the protocol's ``seed`` (and the
-    expert's noise seed): 0 as committed, another for the same step on other seeds."""
+    expert's noise seed): 0 as committed, another for the same step on other seeds;
+    ``extra``: further protocol overrides (``--set``) of the quick study and random
+    exploration."""
     from repro.pipeline.protocol import load_protocol
 
-    overrides = [step_override(world_name, n)] + ([f"seed={seed}"] if seed else [])
+    overrides = ([step_override(world_name, n)] + ([f"seed={seed}"] if seed else [])
+                 + list(extra))
     lifted = n < TODAY
     with _benchmark_only_longer_step(1.0 / n) if lifted else contextlib.nullcontext():
         t0 = time.perf_counter()
@@ -192,7 +196,7 @@ def run(args) -> None:
                 print(f"{target}: done before, kept", file=sys.stderr)
                 continue
             t0 = time.perf_counter()
-            row = measure(world, n, out, args.seeds, seed)
+            row = measure(world, n, out, args.seeds, seed, tuple(args.overrides))
             row["commit"] = _commit()
             target.write_text(json.dumps(row, indent=1) + "\n")
             print(f"{world} {_label(n, seed)}: {time.perf_counter() - t0:.0f} s -> {target}",
@@ -325,6 +329,9 @@ def main() -> None:
         if name == "run":
             p.add_argument("--seeds", type=int, default=3,
                            help="seed indices of random exploration")
+            p.add_argument("--set", dest="overrides", action="append", default=[],
+                           metavar="KEY=VALUE", help="a further protocol override of every "
+                           "case, as `repro run --set` (e.g. learner.shared_hold=acting)")
     args = parser.parse_args()
     (run if args.command == "run" else markdown)(args)
 
