@@ -67,41 +67,41 @@ RATE = "recognition period rate"
 # (document, the text it quotes, the committed values of the text's numbers in order; computed
 # when the test runs)
 QUOTES = [
-    ("README.md", "(area-under-curve advantage +0.58 and +0.74;",
+    ("README.md", "(area-under-curve advantage +0.64 and +0.68;",
      lambda: value(TABLE, "C5", "red_to_magenta", "episode", "AUC advantage of success rate")
      + value(TABLE, "C5", "red_to_cyan", "episode", "AUC advantage of success rate")),
-    ("README.md", "helps the near blue-box ones little (+0.14, −0.03)",
+    ("README.md", "helps the near blue-box ones less (+0.23, +0.01)",
      lambda: value(TABLE, "C5", "blue_to_magenta", "episode", "AUC advantage of success rate")
      + value(TABLE, "C5", "blue_to_cyan", "episode", "AUC advantage of success rate")),
-    ("README.md", "follows (red minus blue +0.69)",
+    ("README.md", "follows (red minus blue +0.58)",
      lambda: value(TABLE, "C6", "red − blue", "episode", "mean red-box minus mean blue-box AUC "
            "advantage of recognition period rate")),
-    ("README.md", "(shoot −0.07 [−0.11, −0.03], pass −0.04 [−0.09, 0.01], 10",
+    ("README.md", "(shoot −0.11 [−0.19, −0.03], pass −0.07 [−0.12, −0.01], 10",
      lambda: auc(SOCCER, "C1", "shoot") + auc(SOCCER, "C1", "pass")),
-    ("README.md", "at parity (shoot +0.01, pass +0.04 [−0.01, 0.08])",
+    ("README.md", "at parity (shoot −0.00, pass +0.00 [−0.06, 0.07])",
      lambda: auc(SOCCER, "C1", "shoot", OWN)[:1] + auc(SOCCER, "C1", "pass", OWN)),
-    ("README.md", "for 72% of its length [0.65, 0.78]",
+    ("README.md", "for 71% of its length [0.63, 0.77]",
      lambda: claim(SOCCER, "C3", "pass", "-", "final recognition period rate")),
     ("results/README.md",
-     "AUC advantage red_to_magenta **+0.58** [0.51, 0.65], red_to_cyan **+0.74** [0.61, 0.82]; "
-     "blue_to_magenta +0.14 [0.01, 0.32], blue_to_cyan −0.03 [−0.04, −0.01]; red minus blue "
-     "**+0.60** [0.49, 0.70].",
+     "AUC advantage red_to_magenta **+0.64** [0.58, 0.70], red_to_cyan **+0.68** [0.51, 0.83]; "
+     "blue_to_magenta +0.23 [0.06, 0.44], blue_to_cyan +0.01 [−0.03, 0.06]; red minus blue "
+     "**+0.54** [0.39, 0.67].",
      lambda: auc(TABLE, "C5", "red_to_magenta") + auc(TABLE, "C5", "red_to_cyan")
      + auc(TABLE, "C5", "blue_to_magenta") + auc(TABLE, "C5", "blue_to_cyan")
      + claim(TABLE, "C5", "red − blue", "episode", "mean red-box minus mean blue-box AUC "
              "advantage of success rate")),
     ("results/README.md",
-     "period-rate AUC advantage red +0.82, +0.67, blue +0.15, −0.04; red minus blue **+0.69** "
-     "[0.61, 0.76]",
+     "period-rate AUC advantage red +0.83, +0.62, blue +0.28, +0.03; red minus blue **+0.58** "
+     "[0.45, 0.69]",
      lambda: [auc(TABLE, "C6", b, metric=RATE)[0]
       for b in ("red_to_magenta", "red_to_cyan", "blue_to_magenta", "blue_to_cyan")]
      + claim(TABLE, "C6", "red − blue", "episode", "mean red-box minus mean blue-box AUC "
              "advantage of recognition period rate")),
     ("results/README.md",
-     "AUC advantage approach_ball −0.03 [−0.16, 0.12], approach_goal −0.015 [−0.033, 0.000], "
-     "approach_teammate **−0.02** [−0.04, −0.01], shoot **−0.07** [−0.11, −0.03], pass −0.04 "
-     "[−0.09, 0.01]. Per own episode: −0.13, −0.01, **−0.02**, shoot +0.01 [−0.04, 0.06], pass "
-     "+0.04 [−0.01, 0.08].",
+     "AUC advantage approach_ball −0.01 [−0.02, 0.00], approach_goal −0.009 [−0.023, 0.003], "
+     "approach_teammate −0.01 [−0.01, 0.00], shoot **−0.11** [−0.19, −0.03], pass **−0.07** "
+     "[−0.12, −0.01]. Per own episode: −0.00, −0.01, +0.00, shoot −0.00 [−0.07, 0.06], pass "
+     "+0.00 [−0.06, 0.07].",
      lambda: auc(SOCCER, "C1", "approach_ball") + auc(SOCCER, "C1", "approach_goal")
      + auc(SOCCER, "C1", "approach_teammate") + auc(SOCCER, "C1", "shoot")
      + auc(SOCCER, "C1", "pass")
@@ -109,29 +109,29 @@ QUOTES = [
                                                 "approach_teammate")]
      + auc(SOCCER, "C1", "shoot", OWN) + auc(SOCCER, "C1", "pass", OWN)),
     ("results/README.md",
-     "approach_ball +0.07, approach_goal **−0.04**, approach_teammate −0.01, shoot **−0.11** "
-     "[−0.20, −0.03], pass **−0.04** [−0.07, −0.01]; per own episode shoot −0.01, pass +0.04 "
-     "[−0.00, 0.09]",
+     "approach_ball **−0.01**, approach_goal **−0.02**, approach_teammate **−0.02**, shoot **−0.12** "
+     "[−0.17, −0.06], pass **−0.07** [−0.12, −0.02]; per own episode shoot −0.01, pass +0.02 "
+     "[−0.04, 0.07]",
      lambda: [auc(PUSH, "C1", b)[0]
               for b in ("approach_ball", "approach_goal", "approach_teammate")]
      + auc(PUSH, "C1", "shoot") + auc(PUSH, "C1", "pass")
      + auc(PUSH, "C1", "shoot", OWN)[:1] + auc(PUSH, "C1", "pass", OWN)),
     ("results/README.md",
-     "(shoot +0.01 [−0.02, 0.04], pass +0.02 [−0.03, 0.07]); per own episode shoot **+0.04** "
-     "[0.01, 0.07], pass +0.06 [−0.00, 0.12]",
+     "(shoot +0.02 [−0.01, 0.05], pass **+0.06** [0.01, 0.12]); per own episode shoot **+0.06** "
+     "[0.02, 0.09], pass **+0.08** [0.02, 0.14]",
      lambda: auc(SOCCER, "C2", "shoot", metric=RATE) + auc(SOCCER, "C2", "pass", metric=RATE)
      + auc(SOCCER, "C2", "shoot", OWN, RATE) + auc(SOCCER, "C2", "pass", OWN, RATE)),
-    ("results/README.md", "shoot **−0.04** [−0.08, −0.01], pass −0.05 [−0.11, 0.01]",
+    ("results/README.md", "shoot −0.01 [−0.05, 0.03], pass **+0.06** [0.01, 0.11]",
      lambda: auc(PUSH, "C2", "shoot", metric=RATE) + auc(PUSH, "C2", "pass", metric=RATE)),
-    ("results/README.md", "final period rate of pass with observation **0.72** [0.65, 0.78]",
+    ("results/README.md", "final period rate of pass with observation **0.71** [0.63, 0.77]",
      lambda: claim(SOCCER, "C3", "pass", "-", "final recognition period rate")),
-    ("results/README.md", "| 0.74 [0.65, 0.83] (self 0.79) |",
+    ("results/README.md", "| 0.74 [0.65, 0.82] (self 0.74) |",
      lambda: claim(PUSH, "C3", "pass", "-", "final recognition period rate")
      + [float(claim(PUSH, "C3", "pass", "-", "final recognition period rate",
                     ("detail",))[0].split("self ")[1].split(")")[0].split(";")[0])]),
     ("results/README.md",
-     "approach_ball rises +0.42 [0.32, 0.53] over the first half; approach_teammate +0.31 "
-     "[0.17, 0.44] over the second; pass +0.54 [0.36, 0.70] overall",
+     "approach_ball rises +0.36 [0.28, 0.43] over the first half; approach_teammate +0.22 "
+     "[0.11, 0.32] over the second; pass +0.53 [0.36, 0.70] overall",
      lambda: claim(SOCCER, "C4", "approach_ball", "-", "rise of value V' over the first half")
      + claim(SOCCER, "C4", "approach_teammate", "-", "rise of value V' over the second half")
      + claim(SOCCER, "C4", "pass", "-", "rise of value V' over the whole")),
