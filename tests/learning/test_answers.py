@@ -96,11 +96,10 @@ def test_the_default_answer_rule_leaves_identities_and_saved_models_as_they_were
     # The rule decides recognition_answer_accuracy, so another rule is another protocol; at
     # its default it is left out: the committed runs keep their identity, and a models file
     # keeps the rule only when it is not the default.
-    for name in ("soccer-quick", "tabletop-quick"):
+    for name in ("soccer-quick", "tabletop-quick", "soccer-watch-first"):
+        # soccer-watch-first was made before the answer column and pins shared_hold: acting
         stored = json.loads((ROOT / "results" / name / "identity.json").read_text())["identity"]
-        # (made under learner.shared_hold: acting, the default before own)
-        assert load_protocol(ROOT / "protocols" / f"{name}.yaml",
-                             ["learner.shared_hold=acting"]).identity() == stored
+        assert load_protocol(ROOT / "protocols" / f"{name}.yaml").identity() == stored
     assert "answer" not in saved_recognition(RecognitionSpec())
     assert saved_recognition(RecognitionSpec(answer="final"))["answer"] == "final"
     base = tmp_path / "q.yaml"
