@@ -153,10 +153,14 @@ def test_shared_hold_enters_the_identity_only_when_not_acting(tmp_path):
     assert base.learner.shared_hold == "own"
     assert load_protocol(path, ["learner.shared_hold=acting"]).identity() != base.identity()
     # results made before the key existed keep their identity under the reading they used
-    committed = Path(__file__).resolve().parents[2] / "results" / "soccer"
-    recorded = json.loads((committed / "identity.json").read_text())["identity"]
-    pinned = load_protocol(committed / "protocol.yaml", ["learner.shared_hold=acting"])
-    assert pinned.identity() == recorded
+    # (soccer-watch-first's protocol pins acting), and the regenerated ones theirs under own
+    root = Path(__file__).resolve().parents[2]
+    for study in ("soccer-watch-first", "soccer"):
+        recorded = json.loads((root / "results" / study / "identity.json").read_text())
+        assert load_protocol(root / "protocols" / f"{study}.yaml").identity() \
+            == recorded["identity"]
+    soccer = load_protocol(root / "protocols" / "soccer.yaml")
+    assert soccer.learner.shared_hold == "own"
     with pytest.raises(ReproError, match="learner.shared_hold.*unknown value 'mine'"):
         load_protocol(path, ["learner.shared_hold=mine"])
 

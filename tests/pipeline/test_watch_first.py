@@ -58,8 +58,7 @@ def test_the_once_phase_runs_in_the_first_pass_only_in_the_real_loop():
 
 
 def test_without_once_the_resolved_protocol_and_its_identity_are_unchanged():
-    # results/soccer was made under learner.shared_hold: acting, the default before own
-    proto = load_protocol(ROOT / "protocols" / "soccer.yaml", ["learner.shared_hold=acting"])
+    proto = load_protocol(ROOT / "protocols" / "soccer.yaml")
     assert "once" not in json.dumps(proto.to_data()["conditions"])
     committed = json.loads((ROOT / "results" / "soccer" / "identity.json").read_text())
     assert proto.identity() == committed["identity"]
