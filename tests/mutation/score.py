@@ -8,7 +8,9 @@ Run from the repository root after ``mutmut run`` (``make mutation`` does both):
 A mutant counts as killed when a test failed or timed out on it; ``survived`` and ``no tests``
 (no fast test covers the mutated function) count against the score; a mutant listed in the
 README's table of equivalent mutants (a line ``| `name` | reason |``) is left out of the
-denominator, and so is one mutmut has not checked yet (an interrupted run): the score is
+denominator (unless a test kills it: then it counts as killed and is named as a stale entry,
+since mutmut renumbers a function's mutants when the function changes), and so is one mutmut
+has not checked yet (an interrupted run): the score is
 killed / (checked - equivalent), and the ``checked`` column says how much of a module ran.
 Prints one row per module and the survivors not yet dealt with; exit status 1 if any is left.
 """
@@ -48,13 +50,18 @@ def main(argv: list[str]) -> int:
     equivalent = equivalent_mutants(README.read_text())
     table: dict[str, Counter] = defaultdict(Counter)
     left = []
+    stale_kill = []
     for name, st in sorted(status.items()):
         row = table[module_of(name)]
         row["mutants"] += 1
         if st == "not checked":
             continue
         row["checked"] += 1
-        if name in equivalent:
+        if name in equivalent and st in KILLED:
+            # mutmut numbers a function's mutants in order, so an edit of the function
+            # renumbers them: a listed name that a test kills is no longer the one listed
+            stale_kill.append(name)
+        if name in equivalent and st not in KILLED:
             row["equivalent"] += 1
         elif st in KILLED:
             row["killed"] += 1
@@ -73,9 +80,12 @@ def main(argv: list[str]) -> int:
     stale = sorted(n for n in equivalent if status.get(n, "not checked") == "not checked")
     if stale:
         print("\nlisted as equivalent but not checked in this run:\n  " + "\n  ".join(stale))
+    if stale_kill:
+        print("\nlisted as equivalent but killed (renumbered? fix the README):\n  "
+              + "\n  ".join(stale_kill))
     if left:
         print(f"\n{len(left)} not killed and not listed as equivalent:\n  " + "\n  ".join(left))
-    return 1 if left else 0
+    return 1 if left or stale_kill else 0
 
 
 def line(module: str, row: Counter) -> str:
