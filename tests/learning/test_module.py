@@ -140,3 +140,105 @@ def test_a_state_dict_keeps_every_non_default_parameter():
     m.record(0, 1, 2)
     r = BehaviorModule.from_state_dict(m.state_dict())
     assert (r.gamma, r.eta, r.eta_count, r.untried, r.tol) == (0.5, 0.7, "pair", "zero", 1e-5)
+
+
+# ---- the constructor, the sparse model, planning and files, each against a hand value -----
+
+def test_a_fresh_module_has_empty_int_models_and_zero_stats():
+    m = line_module()
+    assert m.stats() == {"pairs": 0, "transitions": 0, "successors": 0, "self_loop_share": 0.0}
+    for arr in m.forward_model():
+        assert arr.dtype == np.int64 and arr.shape == (0,)
+    assert m.state_counts.dtype == np.int64 and m.state_counts.shape == (5,)
+    np.testing.assert_array_equal(m.V, np.zeros(5))
+
+
+def test_the_constructor_names_what_is_wrong_and_takes_eta_from_a_paper_backup():
+    from repro.learning.backups import ImplicitImitationBackup, PaperBackup
+
+    with pytest.raises(ValueError, match=r"^untried must be one of "):
+        line_module(untried="optimistic")
+    # with a backup of its own the module still checks eta: 0 and above 1 are refused, 1 is not
+    for eta in (0.0, 1.0 + 1e-9):
+        with pytest.raises(ValueError, match=r"^need 0 < eta <= 1$"):
+            line_module(eta=eta, backup=ImplicitImitationBackup())
+    assert line_module(eta=1.0, backup=ImplicitImitationBackup()).eta == 1.0
+    m = line_module(eta=0.3, eta_count="transition", backup=PaperBackup(0.6, "pair"))
+    assert (m.eta, m.eta_count) == (0.6, "pair")  # the paper backup's own settings win
+
+
+def test_the_csr_model_is_the_successor_model_entry_for_entry():
+    # 6 states x 3 actions, 400 random transitions: many entries per pair, first seen in an
+    # order unlike the pairs' order, so an unstable sort by pair would reorder successors
+    m = BehaviorModule("b", (0,), Quantizer([0], [6], [6]), 3, untried="zero")
+    rng = np.random.default_rng(4)
+    for _ in range(400):
+        s = int(rng.integers(5))  # state 5 is never left
+        a = int(rng.integers(2)) if s == 4 else int(rng.integers(3))  # action 2 never from 4
+        m.record(s, a, int(rng.integers(m.n_states)))
+    c = m.model_csr()
+    assert len(c["pairs"]) == 5 * 3 - 1
+    seen = 0
+    for pair, start in zip(c["pairs"], c["starts"], strict=True):
+        dst, cnt, n_pair = m.successors(*divmod(int(pair), 3))
+        stop = start + len(dst)
+        np.testing.assert_array_equal(c["dst"][start:stop], dst)  # in the order first seen
+        np.testing.assert_array_equal(c["cnt"][start:stop], cnt)
+        np.testing.assert_array_equal(c["prob"][start:stop], cnt / n_pair)
+        seen += len(dst)
+    assert seen == m.stats()["successors"] == len(c["dst"])
+    # untried actions: state 4 lacks action 2, state 5 was never left; the goal absorbs
+    np.testing.assert_array_equal(c["has_untried"], [False] * 4 + [True, True, False])
+
+
+def test_plan_without_warm_start_starts_from_zero():
+    m = line_module(untried="zero")  # 0 -a0-> 1 -a0-> goal, nothing else tried
+    m.record(0, 0, 1)
+    m.record(1, 0, m.goal)
+    # sweeps from V = 0: [0, 1, ..], then [0.9, 1, ..], then no change: three
+    assert m.plan(warm_start=False) == 3
+    np.testing.assert_allclose(m.V, [0.9, 1.0, 0.0, 0.0, 0.0])
+    assert m.plan() == 1  # warm: already the fixed point
+    assert m.plan(warm_start=False) == 3
+
+
+def test_a_restored_module_keeps_counting_its_old_entries():
+    m = line_module()
+    for s, a, sn in [(0, 0, 1), (0, 0, 2), (1, 2, m.goal), (2, 1, 2), (3, 2, 0)]:
+        m.record(s, a, sn)
+    r = BehaviorModule.from_state_dict(m.state_dict())
+    for mod in (m, r):  # each transition again: counted on its old entry, none added
+        for s, a, sn in [(3, 2, 0), (0, 0, 2), (2, 1, 2), (1, 2, m.goal), (0, 0, 1)]:
+            mod.record(s, a, sn)
+    assert r.stats() == m.stats() == {"pairs": 4, "transitions": 10, "successors": 5,
+                                      "self_loop_share": 0.2}
+    src, act, dst, cnt = r.forward_model()
+    np.testing.assert_array_equal(np.c_[src, act, dst, cnt],
+                                  [[0, 0, 1, 2], [0, 0, 2, 2], [1, 2, 4, 2], [2, 1, 2, 2],
+                                   [3, 2, 0, 2]])
+    dst, cnt, n_pair = r.successors(0, 0)
+    assert (dst.tolist(), cnt.tolist(), n_pair) == ([1, 2], [2, 2], 4)
+
+
+def test_a_damaged_state_dict_is_refused():
+    m = line_module()
+    m.record(0, 0, 1)
+    m.record(1, 1, 2)
+    d = m.state_dict()
+    with pytest.raises(ValueError):
+        BehaviorModule.from_state_dict({**d, "dst": d["dst"][:1]})  # one successor missing
+    with pytest.raises(KeyError):
+        BehaviorModule.from_state_dict({k: v for k, v in d.items() if k != "count"})
+
+
+def test_counting_an_old_transition_again_moves_the_planned_model():
+    m = line_module(untried="zero")
+    m.record(0, 0, 1)
+    m.record(0, 0, m.goal)
+    m.plan()
+    np.testing.assert_allclose(m.model_csr()["prob"], [0.5, 0.5])
+    assert m.V[0] == pytest.approx(0.5)  # half the time paid 1 at the goal, else V(1) = 0
+    m.record(0, 0, m.goal)  # no new entry, only a count
+    np.testing.assert_allclose(m.model_csr()["prob"], [1 / 3, 2 / 3])
+    m.plan()
+    assert m.V[0] == pytest.approx(2 / 3)
