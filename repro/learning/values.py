@@ -21,8 +21,6 @@ from repro.registry import Registry
 VALUE_READINGS = Registry("recognition.value")  # the protocol's recognition.value
 
 
-@VALUE_READINGS.register("binned", help="V' of the bin the demonstrator's state falls in "
-                         "(constant while it stays in a bin)")
 def binned(module, state_vars, goal_flags) -> np.ndarray:
     """``V'`` of the demonstrator's bin at every step, ``R(goal)`` where the goal flag holds.
 
@@ -39,8 +37,11 @@ def binned(module, state_vars, goal_flags) -> np.ndarray:
     return np.asarray(module.combined_value(module.project(x, flags)), dtype=float)
 
 
-@VALUE_READINGS.register("interpolated", help="V' interpolated multilinearly between bin "
-                         "centres at the demonstrator's continuous state (moves at every step)")
+# Registered by a call, not a decorator: mutmut leaves decorated functions unmutated.
+VALUE_READINGS.register("binned", binned, help="V' of the bin the demonstrator's state falls "
+                        "in (constant while it stays in a bin)")
+
+
 def interpolated(module, state_vars, goal_flags) -> np.ndarray:
     """``V'`` interpolated multilinearly between the bin centres of the module's quantizer at
     the continuous state, ``R(goal)`` (the goal state's own value) where the goal flag holds.
@@ -77,3 +78,8 @@ def interpolated(module, state_vars, goal_flags) -> np.ndarray:
         total += weight * np.asarray(module.combined_value(idx), dtype=float)
     goal_value = float(np.asarray(module.combined_value(np.array([module.goal])))[0])
     return np.where(flags, goal_value, total)
+
+
+VALUE_READINGS.register("interpolated", interpolated, help="V' interpolated multilinearly "
+                        "between bin centres at the demonstrator's continuous state (moves at "
+                        "every step)")

@@ -89,3 +89,21 @@ def test_one_bin_variable_is_constant():
     m.V = np.array([0.2, 0.6, 0.0])
     x = np.array([[0.1, 1.0], [0.9, 0.5], [0.5, 1.5]])
     np.testing.assert_allclose(interpolated(m, x, np.zeros(3, bool)), [0.4, 0.2, 0.6])
+
+
+def test_a_one_bin_variable_read_after_a_binned_one_is_constant_too():
+    # the one-bin variable last: the corners that step in it are skipped, not the ones after
+    m = BehaviorModule("m", (0, 1), Quantizer([0.0, 0.0], [2.0, 1.0], [2, 1]), 2)
+    m.V = np.array([0.2, 0.6, 0.0])
+    x = np.array([[0.5, 0.5], [1.0, 0.3], [1.5, 0.9], [1.25, 0.0]])
+    np.testing.assert_allclose(interpolated(m, x, np.zeros(4, bool)), [0.2, 0.4, 0.6, 0.5])
+
+
+@pytest.mark.parametrize("reading", [binned, interpolated])
+def test_goal_flags_as_a_column_read_like_a_row(reading):
+    m = one_var_module()
+    x = np.array([[2.0], [5.0], [9.0]])
+    flags = np.array([False, False, True])
+    want = reading(m, x, flags)
+    assert want.shape == (3,) and want[2] == 1.0
+    np.testing.assert_array_equal(reading(m, x, flags.reshape(-1, 1)), want)
