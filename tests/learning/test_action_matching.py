@@ -85,6 +85,21 @@ def test_clipped_to_the_unit_interval():
     assert g.min() == 0.0 and g[-1] == 0.0
 
 
+def test_beta_and_g0_are_the_recognizers_own_and_an_empty_demonstration_has_no_steps():
+    grid = Grid(7, 7)
+    m = grid.module()
+    grid.teach_everything(m)
+    # up (+), right away from x = 3 (-), left back (+), up (+): from g0 = 0.3 by 0.2
+    cells = [(3, 0), (3, 1), (4, 1), (3, 1), (3, 2)]
+    untaught = grid.module()  # explains no move: down by 0.2 at each one
+    states = _states(grid, m, cells)
+    g = ActionMatching(beta=0.2, g0=0.3).reliabilities([m, untaught], [states, states])
+    np.testing.assert_allclose(g, [[0.3, 0.5, 0.3, 0.5, 0.7], [0.3, 0.1, 0.0, 0.0, 0.0]])
+    assert ActionMatching().reliabilities([m], [np.array([], dtype=np.int64)]).shape == (1, 0)
+    with pytest.raises(ValueError):  # one state sequence per module
+        ActionMatching().reliabilities([m, m], [_states(grid, m, cells)])
+
+
 @pytest.mark.slow
 def test_fig4_study_on_a_small_grid_run(tmp_path):
     """``repro run protocols/grid.yaml`` at a small scale, then ``repro fig4``: one table row

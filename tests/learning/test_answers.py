@@ -41,6 +41,8 @@ def flags(T_, paid: dict[int, list[int]], m=3):
 
 def test_the_set_at_every_step_is_the_modules_above_the_threshold():
     assert recognized_set(G, T) == [(), (0, 2), (0, 2), (0, 2), (1, 2), (1, 2)]
+    # strictly above: a reliability at the threshold is not in the set
+    assert recognized_set([[0.5, 0.7, 0.7 + 1e-9]], T) == [(), (), (0,)]
 
 
 def test_period_rate_names_the_highest_rate_and_reports_ties():
