@@ -100,6 +100,30 @@ def test_beta_and_g0_are_the_recognizers_own_and_an_empty_demonstration_has_no_s
         ActionMatching().reliabilities([m, m], [_states(grid, m, cells)])
 
 
+class _Stub:
+    """A module reduced to what matching reads: ``q_values`` and ``successor_probs``."""
+
+    def __init__(self, q, p):
+        self.q, self.p = np.array(q, dtype=float), np.array(p, dtype=float)
+
+    def q_values(self, s):
+        return self.q
+
+    def successor_probs(self, s, s_next):
+        return self.p
+
+
+def test_greedy_and_most_likely_actions_take_ties_within_tie_tol():
+    from repro.schema import TIE_TOL
+
+    near = 1.0 - TIE_TOL  # exactly at the edge of the tie: still greedy, still a cause
+    assert matches(_Stub([1.0, near], [0.0, 1.0]), 0, 1) == 1
+    assert matches(_Stub([1.0, 0.5], [0.0, 1.0]), 0, 1) == -1
+    assert matches(_Stub([0.5, 1.0], [0.5, 0.5 - TIE_TOL]), 0, 1) == 1
+    assert matches(_Stub([0.5, 1.0], [0.5, 0.25]), 0, 1) == -1
+    assert matches(_Stub([1.0, 1.0], [0.0, 0.0]), 0, 1) == -1  # nothing explains the move
+
+
 @pytest.mark.slow
 def test_fig4_study_on_a_small_grid_run(tmp_path):
     """``repro run protocols/grid.yaml`` at a small scale, then ``repro fig4``: one table row

@@ -33,7 +33,7 @@ def test_single_point_is_int_and_bad_shapes_raise():
     q = Quantizer([0, 0], [1, 1], [11, 11])
     assert isinstance(q.index([0.5, 0.5]), int)
     assert q.index([0.5, 0.5]) == 5 * 11 + 5
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match=r"^expected 2 variables, got 3$"):
         q.index([0.5, 0.5, 0.5])
     with pytest.raises(ValueError):
         Quantizer([0], [0], [3])

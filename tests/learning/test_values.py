@@ -107,3 +107,12 @@ def test_goal_flags_as_a_column_read_like_a_row(reading):
     want = reading(m, x, flags)
     assert want.shape == (3,) and want[2] == 1.0
     np.testing.assert_array_equal(reading(m, x, flags.reshape(-1, 1)), want)
+
+
+def test_a_range_that_does_not_start_at_zero_by_hand():
+    # d in [2, 12], 5 bins: centres 3, 5, 7, 9, 11
+    m = BehaviorModule("m", (0,), Quantizer([2.0], [12.0], [5]), 2)
+    m.V = np.array([0.0, 0.1, 0.4, 0.5, 0.9, 0.0])
+    x = np.array([[4.0], [6.5], [11.0], [2.5]])
+    np.testing.assert_allclose(interpolated(m, x, np.zeros(4, bool)),
+                               [0.05, 0.1 * 0.25 + 0.4 * 0.75, 0.9, 0.0], atol=1e-12)
