@@ -5,7 +5,7 @@ Run from the repository root after ``mutmut run`` (``make mutation`` does both):
 
     python tests/mutation/score.py
 
-A mutant counts as killed when a test failed or timed out on it; ``survived`` and ``no tests``
+A mutant counts as killed when a test failed, timed out or crashed on it; ``survived`` and ``no tests``
 (no fast test covers the mutated function) count against the score; a mutant listed in the
 README's table of equivalent mutants (a line ``| `name` | reason |``) is left out of the
 denominator (unless a test kills it: then it counts as killed and is named as a stale entry,
@@ -24,7 +24,9 @@ from collections import Counter, defaultdict
 from pathlib import Path
 
 README = Path(__file__).with_name("README.md")
-KILLED = {"killed", "timeout"}
+# a mutant that crashes the test process (a segfault: e.g. an array doubled at every step)
+# fails its tests as surely as an assertion
+KILLED = {"killed", "timeout", "segfault"}
 
 
 def equivalent_mutants(text: str) -> dict[str, str]:
