@@ -5,13 +5,13 @@ Run from the repository root after ``mutmut run`` (``make mutation`` does both):
 
     python tests/mutation/score.py
 
-A mutant counts as killed when a test failed, timed out or crashed on it; ``survived`` and ``no tests``
-(no fast test covers the mutated function) count against the score; a mutant listed in the
+A mutant counts as killed when a test failed, timed out or crashed on it; ``survived`` and ``no
+tests`` (no fast test covers the mutated function) count against the score; a mutant listed in the
 README's table of equivalent mutants (a line ``| `name` | reason |``) is left out of the
-denominator (unless a test kills it: then it counts as killed and is named as a stale entry,
-since mutmut renumbers a function's mutants when the function changes), and so is one mutmut
-has not checked yet (an interrupted run): the score is
-killed / (checked - equivalent), and the ``checked`` column says how much of a module ran.
+denominator (unless a test kills it: then it counts as killed and is named as a stale entry, since
+mutmut renumbers a function's mutants when the function changes), and so is one mutmut has not
+checked yet (an interrupted run): the score is killed / (checked - equivalent), and the
+``checked`` column says how much of a module ran.
 Prints one row per module and the survivors not yet dealt with; exit status 1 if any is left.
 """
 
