@@ -52,3 +52,19 @@ def test_one_point_fast_path_matches_the_array_path_on_edges_and_outside():
         x[:100] = lows + (highs - lows) * rng.integers(0, bins.max() + 1, (100, k)) / bins
         assert q.index(x).tolist() == [q.index_one(list(p)) for p in x]
         assert q.index(x).tolist() == [q.index_at(tuple(p), range(k)) for p in x]
+
+
+def test_the_constructor_stores_float_ranges_and_int_bins_and_names_what_is_wrong():
+    # ints for the ranges, a float for the bins: stored as floats and int64 (as files hold them)
+    q = Quantizer([0, 1], [4, 3], [4.0, 2])
+    assert repr(q) == "Quantizer(lows=[0.0, 1.0], highs=[4.0, 3.0], bins=[4, 2])"
+    assert (q.lows.dtype, q.highs.dtype, q.bins.dtype) == (np.float64, np.float64, np.int64)
+    one = Quantizer(0.0, 4.0, 4)  # one variable given as plain numbers
+    assert (one.n_vars, one.n_states, one.index([2.5])) == (1, 4, 2)
+    for lows, highs, bins in (([0], [1, 2], [3, 3]), ([], [], [])):
+        with pytest.raises(ValueError, match=r"^lows, highs and bins need one entry per variable$"):
+            Quantizer(lows, highs, bins)
+    for lows, highs, bins in (([0], [1], [0]), ([1], [1], [3])):
+        with pytest.raises(ValueError, match=r"^each variable needs high > low and at least one "
+                           r"bin$"):
+            Quantizer(lows, highs, bins)
