@@ -100,6 +100,30 @@ def test_attribution_by_goal_or_by_recognition():
     assert all(fresh.observed_value[grid.state(fresh, c)] == 0.0 for c in unseen)
 
 
+def test_attribute_uses_its_beta_g0_threshold_and_collapse_by_hand():
+    grid = Grid(7, 7)
+    m = grid.module()
+    grid.teach_everything(m)  # V = 0.9^(d - 1) at d moves from the goal
+    # one rise, (3, 2) -> (3, 3), then three steps in place; the goal never reached
+    hist = ObservationHistory()
+    hist.add(*grid.vars_and_goals([(3, 2)] + [(3, 3)] * 4))
+    assert hist.attribute([m]) == [[]]  # g 0.5, 0.6, 0.6, ...: never above 0.7
+    assert hist.attribute([m], threshold=0.55) == [[0]]  # above 0.55 at every step after 0
+    assert hist.attribute([m], beta=0.2, g0=0.6) == [[0]]  # 0.6, 0.8, ...
+    assert hist.attribute([m], beta=0.2, g0=0.3) == [[]]  # 0.3, 0.5, ...
+    # a path that reaches the goal, staying once beside it: (3,4) (3,5) (3,5) goal
+    hist = ObservationHistory()
+    hist.add(*grid.vars_and_goals([(3, 4), (3, 5), (3, 5), (3, 6)]))
+    s4, s5 = grid.state(m, (3, 4)), grid.state(m, (3, 5))
+    # counted as it is: V^o(s5) = 0.5 (0 + 0.9 V^o(s5)) + 0.5 R(goal) = 0.5 / 0.55
+    assert hist.attribute([m]) == [[0]]
+    np.testing.assert_allclose(m.observed_value[[s4, s5]], [0.9 * 0.5 / 0.55, 0.5 / 0.55])
+    hist.attribute([m], collapse_repeats=True)  # the stay dropped: s5 -> goal only
+    np.testing.assert_allclose(m.observed_value[[s4, s5]], [0.9, 1.0])
+    hist.assign([m], [[0]])  # assign's own default: counted as it is
+    np.testing.assert_allclose(m.observed_value[s5], 0.5 / 0.55)
+
+
 def episodes_to_first_success(seed, observe, grid, max_steps=50, max_episodes=30, demos=3):
     """Own learning episodes until the greedy policy first reaches the goal from the start."""
     rng = np.random.default_rng(seed)
