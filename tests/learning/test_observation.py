@@ -124,6 +124,21 @@ def test_attribute_uses_its_beta_g0_threshold_and_collapse_by_hand():
     np.testing.assert_allclose(m.observed_value[s5], 0.5 / 0.55)
 
 
+def test_the_history_keeps_float_states_and_bool_goals_and_refuses_misaligned_ones():
+    hist = ObservationHistory()
+    hist.add([[0, 1], [2, 3]], [[0], [1]], label="b")  # ints in: kept as float and bool
+    assert hist.state_vars[0].dtype == np.float64 and hist.goals[0].dtype == np.bool_
+    np.testing.assert_array_equal(hist.goals[0], [[False], [True]])
+    assert hist.labels == ["b"] and len(hist) == 1
+    message = r"^state_vars \(T, n_vars\) and goals \(T, n_behaviors\) must align$"
+    for x, g in (([[0, 1], [2, 3]], [0, 1]),  # goals not (T, n_behaviors)
+                 ([0, 1], [[0], [1]]),  # states not (T, n_vars)
+                 ([[0, 1], [2, 3]], [[0]])):  # one goal row for two states
+        with pytest.raises(ValueError, match=message):
+            hist.add(x, g)
+    assert len(hist) == 1
+
+
 def episodes_to_first_success(seed, observe, grid, max_steps=50, max_episodes=30, demos=3):
     """Own learning episodes until the greedy policy first reaches the goal from the start."""
     rng = np.random.default_rng(seed)
