@@ -242,3 +242,52 @@ def test_counting_an_old_transition_again_moves_the_planned_model():
     np.testing.assert_allclose(m.model_csr()["prob"], [1 / 3, 2 / 3])
     m.plan()
     assert m.V[0] == pytest.approx(2 / 3)
+
+
+@pytest.mark.parametrize("kind", ["model_based", "q_learning", "dyna_q"])
+def test_every_kind_checks_its_ranges_and_keeps_int_states(kind):
+    from repro.learning.tabular import LEARNER_KINDS
+
+    make = LEARNER_KINDS.get(kind)
+    for gamma in (0.0, 1.0):  # both ends allowed
+        assert make("b", (1,), Quantizer([0], [4], [4]), 3, gamma=gamma).gamma == gamma
+    with pytest.raises(ValueError, match=r"^need 0 <= gamma <= 1, got 1\.5$"):
+        make("b", (1,), Quantizer([0], [4], [4]), 3, gamma=1.5)
+    with pytest.raises(ValueError, match=r"^var_index needs one position per quantizer variable$"):
+        make("b", (0, 1), Quantizer([0], [4], [4]), 3)
+    m = make("b", (1,), Quantizer([0], [4], [4]), 3)
+    for arr in m.observed_chain:  # nothing observed yet: empty int arrays
+        assert arr.dtype == np.int64 and arr.shape == (0,)
+    x = np.array([[9.0, 0.5], [9.0, 3.9]])
+    assert m.project(x, np.array([False, True])).dtype == np.int64
+    for s, s_next in ((m.n_states, 0), (0, m.n_states)):  # one past the last state
+        with pytest.raises(ValueError, match=r"^transition \(\d+, \d+\) -> \d+ out of range$"):
+            m.record(s, 0, s_next)
+    m.record(0, 1, 2)  # tried after one transition
+    np.testing.assert_array_equal(m.tried(0), [False, True, False])
+
+
+def test_v_o_of_one_observed_transition_and_at_the_modules_tol():
+    m = line_module()
+    m.observe_reward(m.goal, 1.0)
+    m.set_observed([np.array([3, m.goal])])  # one pair: V^o(3) = R(goal)
+    assert m.observed_value[3] == pytest.approx(1.0)
+    # 0 stays once, then the goal: V^o(0) = 0.5 (0 + 0.9 V^o(0)) + 0.5 = 0.5 / 0.55 at the
+    # default tol; a module with tol 0.5 stops after the first sweep from 0, at 0.5
+    m.set_observed([np.array([0, 0, m.goal])])
+    assert m.observed_value[0] == pytest.approx(0.5 / 0.55)
+    coarse = line_module(tol=0.5)
+    coarse.observe_reward(coarse.goal, 1.0)
+    coarse.set_observed([np.array([0, 0, coarse.goal])])
+    assert coarse.observed_value[0] == pytest.approx(0.5)
+
+
+def test_greedy_takes_every_action_within_tie_tol():
+    from repro.schema import TIE_TOL
+
+    class Fixed(BehaviorModule):
+        def q_values(self, s):
+            return np.array([1.0, 1.0 - TIE_TOL, 0.5])
+
+    m = Fixed("b", (1,), Quantizer([0], [4], [4]), 3)
+    assert {m.greedy(0, np.random.default_rng(k)) for k in range(40)} == {0, 1}
