@@ -85,6 +85,45 @@ def test_clipped_to_the_unit_interval():
     assert g.min() == 0.0 and g[-1] == 0.0
 
 
+def test_beta_and_g0_are_the_recognizers_own_and_an_empty_demonstration_has_no_steps():
+    grid = Grid(7, 7)
+    m = grid.module()
+    grid.teach_everything(m)
+    # up (+), right away from x = 3 (-), left back (+), up (+): from g0 = 0.3 by 0.2
+    cells = [(3, 0), (3, 1), (4, 1), (3, 1), (3, 2)]
+    untaught = grid.module()  # explains no move: down by 0.2 at each one
+    states = _states(grid, m, cells)
+    g = ActionMatching(beta=0.2, g0=0.3).reliabilities([m, untaught], [states, states])
+    np.testing.assert_allclose(g, [[0.3, 0.5, 0.3, 0.5, 0.7], [0.3, 0.1, 0.0, 0.0, 0.0]])
+    assert ActionMatching().reliabilities([m], [np.array([], dtype=np.int64)]).shape == (1, 0)
+    with pytest.raises(ValueError):  # one state sequence per module
+        ActionMatching().reliabilities([m, m], [_states(grid, m, cells)])
+
+
+class _Stub:
+    """A module reduced to what matching reads: ``q_values`` and ``successor_probs``."""
+
+    def __init__(self, q, p):
+        self.q, self.p = np.array(q, dtype=float), np.array(p, dtype=float)
+
+    def q_values(self, s):
+        return self.q
+
+    def successor_probs(self, s, s_next):
+        return self.p
+
+
+def test_greedy_and_most_likely_actions_take_ties_within_tie_tol():
+    from repro.schema import TIE_TOL
+
+    near = 1.0 - TIE_TOL  # exactly at the edge of the tie: still greedy, still a cause
+    assert matches(_Stub([1.0, near], [0.0, 1.0]), 0, 1) == 1
+    assert matches(_Stub([1.0, 0.5], [0.0, 1.0]), 0, 1) == -1
+    assert matches(_Stub([0.5, 1.0], [0.5, 0.5 - TIE_TOL]), 0, 1) == 1
+    assert matches(_Stub([0.5, 1.0], [0.5, 0.25]), 0, 1) == -1
+    assert matches(_Stub([1.0, 1.0], [0.0, 0.0]), 0, 1) == -1  # nothing explains the move
+
+
 @pytest.mark.slow
 def test_fig4_study_on_a_small_grid_run(tmp_path):
     """``repro run protocols/grid.yaml`` at a small scale, then ``repro fig4``: one table row
