@@ -63,8 +63,6 @@ def _argmax_all(scores: dict[int, float]) -> tuple[int, ...]:
     return tuple(sorted(i for i, v in scores.items() if v == best))
 
 
-@ANSWERS.register("period_rate", help="the behavior with the highest period rate (share of steps "
-                  "with g above the threshold); none when no g ever is")
 def by_period_rate(g: np.ndarray, goals: np.ndarray, threshold: float) -> tuple[int, ...]:
     """Args: ``g`` (M, T) reliabilities; ``goals`` (T, M) the observed goal flags (unused);
     ``threshold``: recognized while g is above it."""
@@ -72,8 +70,11 @@ def by_period_rate(g: np.ndarray, goals: np.ndarray, threshold: float) -> tuple[
     return _argmax_all({i: r for i, r in rates.items() if r > 0.0})
 
 
-@ANSWERS.register("final", help="the behavior of the set at the demonstration's last step with "
-                  "the highest reliability there")
+# Registered by a call, not a decorator: mutmut leaves decorated functions unmutated.
+ANSWERS.register("period_rate", by_period_rate, help="the behavior with the highest period "
+                 "rate (share of steps with g above the threshold); none when no g ever is")
+
+
 def by_final(g: np.ndarray, goals: np.ndarray, threshold: float) -> tuple[int, ...]:
     """Args as for ``by_period_rate``."""
     g = np.asarray(g, dtype=float)
@@ -83,8 +84,10 @@ def by_final(g: np.ndarray, goals: np.ndarray, threshold: float) -> tuple[int, .
     return _argmax_all({i: float(last[i]) for i in np.flatnonzero(last > threshold)})
 
 
-@ANSWERS.register("rewarded", help="of the behaviors in the set at some step, the one whose goal "
-                  "the demonstrator was seen to reach last; else the highest period rate")
+ANSWERS.register("final", by_final, help="the behavior of the set at the demonstration's last "
+                 "step with the highest reliability there")
+
+
 def by_reward(g: np.ndarray, goals: np.ndarray, threshold: float) -> tuple[int, ...]:
     """Args as for ``by_period_rate``; ``goals[t, i]`` is module i's goal predicate on what the
     observer saw at step t (the reward it estimates the demonstrator receives)."""
@@ -96,6 +99,10 @@ def by_reward(g: np.ndarray, goals: np.ndarray, threshold: float) -> tuple[int, 
     if first_paid:
         return _argmax_all({i: float(t) for i, t in first_paid.items()})
     return _argmax_all({i: rates[i] for i in members})
+
+
+ANSWERS.register("rewarded", by_reward, help="of the behaviors in the set at some step, the one "
+                 "whose goal the demonstrator was seen to reach last; else the highest period rate")
 
 
 DEFAULT_ANSWER = "rewarded"

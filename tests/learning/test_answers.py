@@ -12,6 +12,7 @@ import pytest
 
 from repro.learning.answers import (
     ANSWERS,
+    answer_label,
     by_final,
     by_period_rate,
     by_reward,
@@ -183,3 +184,31 @@ def test_why_wrong_tells_the_reasons_apart():
     # the tail is the last 3 steps (3, 4, 5): module 1 first paid at 4, after pass at 2
     assert why_wrong(G, flags(6, {2: [2], 1: [4]}), 2, T) == "other_goal_in_tail"
     assert why_wrong(G, flags(6, {2: [0], 1: [1]}), 2, T) == "other"
+
+
+def test_answer_label_by_hand():
+    names = ("a", "b", "c")
+    assert answer_label((1,), names) == "b"
+    assert answer_label((0, 2), names) == "tie"
+    assert answer_label((), names) == "none"
+
+
+def test_by_final_reads_the_last_step_strictly_above_the_threshold():
+    # two steps are enough to have a last step; exactly at the threshold is not in the set
+    g = np.array([[0.5, 0.8], [0.5, 0.7]])
+    goals = np.zeros((2, 2), dtype=bool)
+    assert ANSWERS.get("final")(g, goals, 0.7) == (0,)
+    assert ANSWERS.get("final")(g, goals, 0.65) == (0,)   # 0.8 beats 0.7
+    at = np.array([[0.5, 0.7], [0.5, 0.6]])
+    assert ANSWERS.get("final")(at, goals, 0.7) == ()     # 0.7 is not above 0.7
+    assert ANSWERS.get("final")(np.array([[0.9], [0.1]]), np.zeros((1, 2), bool), 0.7) == ()
+
+
+def test_the_rules_use_the_threshold_they_are_given():
+    # g of module 0 is above 0.5 but never above 0.7 (the default); module 1 never above 0.5
+    g = np.array([[0.5, 0.6, 0.6, 0.6], [0.5, 0.4, 0.3, 0.2]])
+    goals = np.zeros((4, 2), dtype=bool)
+    assert ANSWERS.get("period_rate")(g, goals, 0.55) == (0,)
+    assert ANSWERS.get("period_rate")(g, goals, 0.7) == ()
+    assert ANSWERS.get("rewarded")(g, goals, 0.55) == (0,)   # no goal seen: the period rate
+    assert ANSWERS.get("rewarded")(g, goals, 0.7) == ()
