@@ -5,9 +5,10 @@ The trial loop talks to a ``Learner`` through five calls, in the order it runs t
 (the modules' states of what the robot sees), ``act`` (the target module's exploring choice),
 ``update`` (one own transition, taught to every module: shared experience), ``end_episode``
 and, for what it watched, ``observe`` then ``assimilate`` (attribution of the whole history and
-planning). ``period`` reports each control period of a held action. What kind of module learns (``learner.kind``), how observation enters it
-(``learner.observation_rule``) and how it recognizes (``recognition``) are members of
-registries; the loop never asks which.
+planning). ``period`` reports each control period of a held action. What kind of module
+learns (``learner.kind``), how observation enters it (``learner.observation_rule``), where a
+shared transition ends (``learner.shared_hold``) and how it recognizes (``recognition``) are
+members of registries; the loop never asks which.
 """
 
 from __future__ import annotations
