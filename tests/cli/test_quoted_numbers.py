@@ -110,8 +110,8 @@ QUOTES = [
      + auc(SOCCER, "C1", "shoot", OWN) + auc(SOCCER, "C1", "pass", OWN)),
     ("results/README.md",
      "approach_ball **−0.01**, approach_goal **−0.02**, approach_teammate **−0.02**, shoot "
-     "**−0.12** [−0.17, −0.06], pass **−0.07** [−0.12, −0.02]; per own episode shoot −0.01, pass +0.02 "
-     "[−0.04, 0.07]",
+     "**−0.12** [−0.17, −0.06], pass **−0.07** [−0.12, −0.02]; per own episode shoot −0.01, "
+     "pass +0.02 [−0.04, 0.07]",
      lambda: [auc(PUSH, "C1", b)[0]
               for b in ("approach_ball", "approach_goal", "approach_teammate")]
      + auc(PUSH, "C1", "shoot") + auc(PUSH, "C1", "pass")
