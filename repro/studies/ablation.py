@@ -71,9 +71,9 @@ def _reuse_identical(protocol: Protocol, target: Path, root: Path) -> None:
     """Seed ``target`` with the finished trials of another study that resolves to the same
     protocol: a variant of another ablation under ``root`` (e.g. the baseline shared by several
     ablation files), a full study beside ``root`` (e.g. ``results/soccer`` for the
-    ``model_based`` arm of ``results/model-free/soccer``), or a variant of another folder's
-    ablation there (``results/ablations/soccer-readings/default`` for the same arm at 126
-    placements). A trial is a pure function of its
+    ``model_based`` arm of ``results/model-free/soccer``, or ``results/soccer-push`` for the
+    ``push`` variant of ``results/ablations/soccer-readings``), or a variant of another
+    folder's ablation there. A trial is a pure function of its
     protocol and seed, so its file is the same whoever ran it; only the seeds this protocol
     runs are copied, and the runner still checks each file's identity before it skips a trial."""
     if (target / "trials").is_dir() and any((target / "trials").iterdir()):

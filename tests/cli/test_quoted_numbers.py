@@ -164,6 +164,7 @@ def adv(study, variant, *behaviors, axis="episode"):
 
 
 BASE_T, BASE_S = "baselines/tabletop", "baselines/soccer"
+READINGS = "ablations/soccer-readings"
 RED = ("red_to_magenta", "red_to_cyan")
 QUOTES += [
     ("README.md", "(red-box AUC advantage +0.58/+0.74 against +0.58/+0.75)",
@@ -184,6 +185,32 @@ QUOTES += [
      + ablation("ablations/tabletop-readings", "binned", "red_to_magenta")
      + adv("ablations/tabletop-readings", "default", "red_to_cyan")
      + adv("ablations/tabletop-readings", "binned", "red_to_cyan")),
+    *[("results/README.md", f"{label} | " + row,
+       lambda variant=variant: ablation(READINGS, variant, "shoot")
+       + adv(READINGS, variant, "shoot", axis=OWN) + ablation(READINGS, variant, "pass")
+       + adv(READINGS, variant, "pass", axis=OWN)
+       + claim(f"{READINGS}/{variant}", "C3", "pass", "-", "final recognition period rate"))
+      for label, variant, row in [
+          ("| position, interpolated (default)", "default",
+           "**−0.11** [−0.19, −0.03] (own −0.002) | **−0.07** [−0.12, −0.01] (own +0.000) | "
+           "0.71 [0.63, 0.77] |"),
+          ("| position, binned", "binned",
+           "**−0.10** [−0.14, −0.06] (own +0.006) | **−0.09** [−0.13, −0.04] (own −0.021) | "
+           "0.61 [0.51, 0.70] |"),
+          ("| push, interpolated", "push",
+           "**−0.12** [−0.17, −0.06] (own −0.014) | **−0.07** [−0.12, −0.02] (own +0.018) | "
+           "0.74 [0.65, 0.82] |"),
+          ("binned (0.1's readings)".split()[-1], "push_binned",   # not the version number
+           "**−0.11** [−0.15, −0.06] (own −0.008) | **−0.07** [−0.10, −0.03] (own +0.014) | "
+           "0.62 [0.56, 0.67] |")]],
+    ("results/README.md", "(interpolation lifts it by +0.10 under positioned ball actions and "
+     "+0.12 under pushes)",
+     lambda: [value(f"{READINGS}/{a}", "C3", "pass", "-", "final recognition period rate")[0]
+              - value(f"{READINGS}/{b}", "C3", "pass", "-", "final recognition period rate")[0]
+              for a, b in (("default", "binned"), ("push", "push_binned"))]),
+    ("results/README.md", "(approach_teammate −0.017 [−0.026, −0.009], own −0.013)",
+     lambda: ablation(READINGS, "push", "approach_teammate")
+     + adv(READINGS, "push", "approach_teammate", axis=OWN)),
 ]
 
 
