@@ -165,6 +165,13 @@ def adv(study, variant, *behaviors, axis="episode"):
 
 BASE_T, BASE_S = "baselines/tabletop", "baselines/soccer"
 READINGS = "ablations/soccer-readings"
+MF_S = "model-free/soccer"
+
+
+def versus(variant, condition, behavior, axis="episode"):
+    """(difference, low, high) of a model-free study's arm against the model-based learner alone."""
+    return cell(f"results/{MF_S}/versus.csv", ["difference", "ci_low", "ci_high"],
+                variant=variant, condition=condition, behavior=behavior, axis=axis)
 RED = ("red_to_magenta", "red_to_cyan")
 QUOTES += [
     ("README.md", "(red-box AUC advantage +0.58/+0.74 against +0.58/+0.75)",
@@ -173,12 +180,15 @@ QUOTES += [
      lambda: adv(BASE_T, "implicit_imitation", *RED)),
     ("README.md", "it costs the near blue_to_cyan −0.14 [−0.24, −0.05].",
      lambda: ablation(BASE_T, "implicit_imitation", "blue_to_cyan")),
-    ("README.md", "(shoot −0.07 paper, −0.10 implicit imitation, −0.01 labelled)",
+    ("README.md", "(shoot −0.11 paper, −0.09 implicit imitation, −0.07 labelled)",
      lambda: [adv(BASE_S, v, "shoot")[0] for v in ("paper", "implicit_imitation", "labelled")]),
-    ("README.md", "both shoot (+0.07 [0.01, 0.15]) and pass (+0.08 [0.01, 0.16]), against +0.02 "
-     "and +0.06",
-     lambda: ablation(BASE_S, "labelled", "shoot", OWN) + ablation(BASE_S, "labelled", "pass", OWN)
-     + adv(BASE_S, "paper", "shoot", "pass", axis=OWN)),
+    ("README.md", "(+0.035 [−0.006, 0.071], the paper's rule −0.002), and on pass all three sit "
+     "near parity (−0.031 to +0.000)",
+     lambda: ablation(BASE_S, "labelled", "shoot", OWN) + adv(BASE_S, "paper", "shoot", axis=OWN)
+     + [min(adv(BASE_S, v, "pass", axis=OWN)[0] for v in ("paper", "implicit_imitation",
+                                                           "labelled")),
+        max(adv(BASE_S, v, "pass", axis=OWN)[0] for v in ("paper", "implicit_imitation",
+                                                           "labelled"))]),
     ("results/README.md", "red_to_magenta +0.54 [0.42, 0.66] interpolated against +0.51 [0.40, "
      "0.62] binned, red_to_cyan +0.65 against +0.64.",
      lambda: ablation("ablations/tabletop-readings", "default", "red_to_magenta")
@@ -211,6 +221,17 @@ QUOTES += [
     ("results/README.md", "(approach_teammate −0.017 [−0.026, −0.009], own −0.013)",
      lambda: ablation(READINGS, "push", "approach_teammate")
      + adv(READINGS, "push", "approach_teammate", axis=OWN)),
+    ("README.md", "Q-learning loses −0.28 [−0.34, −0.21] on shoot and −0.23 [−0.30, −0.17] on "
+     "pass, Dyna-Q −0.12 [−0.17, −0.06] and −0.10 [−0.14, −0.06];",
+     lambda: [x for v in ("q_learning", "dyna_q") for b in ("shoot", "pass")
+              for x in versus(v, "self", b)]),
+    ("README.md", "gains on shoot +0.06 [0.03, 0.09] and pass +0.05 [0.02, 0.09] against its own "
+     "learning alone (the paper's rule with the model: −0.11 and −0.07), but it stays far below "
+     "the model (shoot −0.21 against the model-based learner alone); for Dyna-Q it costs pass "
+     "−0.09 [−0.14, −0.02].",
+     lambda: ablation(MF_S, "q_learning", "shoot") + ablation(MF_S, "q_learning", "pass")
+     + adv(MF_S, "model_based", "shoot", "pass") + versus("q_learning", "observation", "shoot")[:1]
+     + ablation(MF_S, "dyna_q", "pass")),
 ]
 
 
