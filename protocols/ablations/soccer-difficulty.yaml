@@ -1,17 +1,13 @@
 # The paper's explanation of where observation pays, tested inside soccer.
 # Random exploration is made rarer step by step (shorter learning episodes, a narrower goal
 # mouth) under both readings of the ball actions, until it never shoots or passes on the
-# evaluation set; every point is a reduced study of 5 seeds per condition (150 episodes, every
-# 8th evaluation placement: 63 of 504, so that the 70 trials fit in about a quarter of an hour
-# on two cores). `repro ablate protocols/ablations/soccer-difficulty.yaml`, then `make
-# investigation` draws soccer's own advantage-against-difficulty curve
+# evaluation set; every point is a study of 5 seeds per condition, 150 episodes and every 2nd
+# evaluation placement (252 of 504). `repro ablate protocols/ablations/soccer-difficulty.yaml`,
+# then `make investigation` draws soccer's own advantage-against-difficulty curve
 # (results/difficulty/soccer-sweep.png) with each point's random-exploration success measured
 # anew on these placements (soccer-sweep.csv). Evaluation rollouts stay 100 periods long.
-# Committed results ran under learner.shared_hold=acting, the reading before own became the
-# default (docs/method.md, "Where a shared transition ends"); pinned so they rerun to
-# the same bytes, to be rerun under own.
 base: ../soccer.yaml
-overrides: [learner.shared_hold=acting, seeds=5, episodes=150, evaluation.placements=63, evaluation.demonstrations=1]
+overrides: [seeds=5, episodes=150, evaluation.placements=252, evaluation.demonstrations=1]
 variants:
   push_100: [world.params.ball_actions=push, learner.episode_steps=100]
   push_30: [world.params.ball_actions=push, learner.episode_steps=30]
