@@ -1,13 +1,9 @@
 # Sensitivity of observation's advantage to eta (V' = max(V, eta^n V^o)), soccer.
-# Committed results ran under learner.shared_hold=acting, the reading before own became the
-# default (docs/method.md, "Where a shared transition ends"); pinned so they rerun to
-# the same bytes, to be rerun under own.
 base: ../soccer.yaml
-# The readings of repro 0.1 (pushing ball actions, binned values) pinned, so these tables
-# reproduce as committed (0.2's are compared in soccer-readings.yaml); other readings pinned
-# to the defaults of docs/method.md (see soccer.yaml in this folder).
-overrides: [learner.shared_hold=acting, world.params.ball_actions=push, recognition.value=binned,
-            seeds=5, evaluation.placements=126, evaluation.demonstrations=1,
+# At paper scale (10 seeds per condition, every evaluation placement), under the readings of
+# repro 0.1 (pushing ball actions, binned values; 0.2's are compared in soccer-readings.yaml),
+# other readings pinned to the defaults of docs/method.md (see soccer.yaml in this folder).
+overrides: [world.params.ball_actions=push, recognition.value=binned,
             learner.untried=self_loop, learner.action_hold=until_change,
             learner.eta_count=transition, observation.collapse_repeats=false,
             observation.show=null, learner.episode_steps=100]

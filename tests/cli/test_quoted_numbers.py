@@ -232,6 +232,10 @@ QUOTES += [
      lambda: ablation(MF_S, "q_learning", "shoot") + ablation(MF_S, "q_learning", "pass")
      + adv(MF_S, "model_based", "shoot", "pass") + versus("q_learning", "observation", "shoot")[:1]
      + ablation(MF_S, "dyna_q", "pass")),
+    ("results/README.md", "per-loop observation 3, 5, 8 of 15 gave shoot −0.10, −0.11, −0.16 and "
+     "pass −0.05, −0.07, −0.17)",
+     lambda: [adv("ablations/soccer-share", f"observe_{k}", b)[0] for b in ("shoot", "pass")
+              for k in (3, 5, 8)]),
 ]
 
 
