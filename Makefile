@@ -70,8 +70,7 @@ reproduce: $(STAMP)
 	@echo "Results: results/soccer/, results/soccer-push/, results/tabletop/ (summary.md, figures/)"
 
 # Readings of the paper side by side, and sensitivity to eta and to the observation share
-# (reduced scale, 5 seeds per condition, but for soccer-readings at paper scale; see
-# protocols/ablations/*.yaml).
+# (soccer at paper scale, the tabletop at 5 seeds per condition; see protocols/ablations/*.yaml).
 ablations: $(STAMP)
 	$(BIN)/repro ablate protocols/ablations/soccer.yaml --out results/ablations/soccer
 	$(BIN)/repro ablate protocols/ablations/tabletop.yaml --out results/ablations/tabletop

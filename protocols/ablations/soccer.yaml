@@ -1,16 +1,11 @@
 # Readings of the paper that it leaves open, each run side by side on the soccer world
-# (`repro ablate protocols/ablations/soccer.yaml`, or `make ablations`). Scale: 5 seeds per
-# condition and every 4th evaluation placement, enough to see which way each reading moves
-# observation's advantage; the default protocol is then run at full scale.
-# Committed results ran under learner.shared_hold=acting, the reading before own became the
-# default (docs/method.md, "Where a shared transition ends"); pinned so they rerun to
-# the same bytes, to be rerun under own.
+# (`repro ablate protocols/ablations/soccer.yaml`, or `make ablations`), at paper scale: 10
+# seeds per condition, every evaluation placement.
 base: ../soccer.yaml
 # The readings varied below are pinned here to the defaults of docs/method.md, and the ball
 # actions and value reading to those of repro 0.1 (push, binned; their 0.2 defaults are compared
 # in soccer-readings.yaml), so every variant differs from `default` in exactly one reading.
-overrides: [learner.shared_hold=acting, world.params.ball_actions=push, recognition.value=binned,
-            seeds=5, evaluation.placements=126, evaluation.demonstrations=1,
+overrides: [world.params.ball_actions=push, recognition.value=binned,
             learner.untried=self_loop, learner.action_hold=until_change,
             learner.eta_count=transition, observation.collapse_repeats=false,
             observation.show=null, learner.episode_steps=100]

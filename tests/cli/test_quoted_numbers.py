@@ -236,6 +236,10 @@ QUOTES += [
      "pass −0.05, −0.07, −0.17)",
      lambda: [adv("ablations/soccer-share", f"observe_{k}", b)[0] for b in ("shoot", "pass")
               for k in (3, 5, 8)]),
+    ("results/README.md", "only the 50-period episodes give shoot one (+0.05), and valuing "
+     "never-tried actions at zero costs it (−0.06)",
+     lambda: adv("ablations/soccer", "short_episodes", "shoot", axis=OWN)
+     + adv("ablations/soccer", "untried_zero", "shoot", axis=OWN)),
 ]
 
 
@@ -307,3 +311,33 @@ def test_the_soccer_sweep_table_is_soccer_sweep_csv():
             quoted = numbers(text)
             assert [agrees(q, d, a) for (q, d), a in zip(quoted, actual)] == [True] * 4, \
                 (point, behavior, quoted, [round(a, 3) for a in actual])
+
+
+OPEN = {"0.1's defaults": "default", "`untried: zero`": "untried_zero",
+        "`action_hold: fixed`": "fixed_hold", "`eta_count: pair`": "eta_count_pair",
+        "`observation.collapse_repeats`": "collapse_repeats",
+        "demonstrator shows only shoot and pass": "show_shoot_pass",
+        "50-period episodes (harder)": "short_episodes", "`gamma: 0.95`": "gamma_0.95",
+        "7 bins (soccer) / 15 bins (tabletop)": "bins_7",
+        "a 0.5 m goal mouth (random shooting 0.15)": "narrow_goal"}
+
+
+def test_the_open_readings_table_is_the_soccer_ablation():
+    page = (ROOT / "results/README.md").read_text()
+    row = re.compile(r"^\| ([^|]+) \| ([^|]+) \| ([^|]+) \|$", re.M)
+    found = {m[0]: m[1] for m in row.findall(page) if m[0] in OPEN}
+    assert set(found) == set(OPEN)
+    for reading, text in found.items():
+        actual = [ablation("ablations/soccer", OPEN[reading], b, axis, ("advantage",))[0]
+                  for axis in ("episode", OWN) for b in ("shoot", "pass")]
+        quoted = numbers(text)
+        assert [agrees(q, d, a) for (q, d), a in zip(quoted, actual)] == [True] * 4, \
+            (reading, quoted, [round(a, 3) for a in actual])
+    eta = [l for l in page.splitlines() if l.startswith("| `eta` 0.5 / 0.7 / 1.0")]
+    assert len(eta) == 1
+    actual = [ablation("ablations/soccer-eta", f"eta_{e}", b, axis, ("advantage",))[0]
+              for axis in ("episode", OWN) for b in ("shoot", "pass")
+              for e in ("0.5", "0.7", "1.0")]
+    quoted = numbers(eta[0].split("|")[2])
+    assert len(quoted) == len(actual)
+    assert all(agrees(q, d, a) for (q, d), a in zip(quoted, actual)), (quoted, actual)

@@ -1,9 +1,11 @@
 name: soccer
 world:
   name: soccer
-  params: {}
+  params: {ball_actions: push}
 behaviors: [approach_ball, approach_goal, approach_teammate, shoot, pass]
 learner:
+  kind: model_based
+  observation_rule: paper
   gamma: 0.9
   epsilon: 0.2
   eta: 0.9
@@ -11,14 +13,30 @@ learner:
   untried: self_loop
   action_hold: until_change
   max_hold: 10
+  shared_hold: own
   plan_every: episode
   bins: null
   ranges: {}
   episode_steps: 100
   tol: 1.0e-08
-recognition: {beta: 0.1, g0: 0.5, threshold: 0.7}
-observation: {show: null, expert_noise: 0.1, tail: 3, collapse_repeats: true}
-evaluation: {placements: 126, steps: 100, demonstrations: 1}
+  implicit_imitation: {c: 1.0}
+  q_learning: {alpha: 0.1}
+  dyna_q: {alpha: 0.1, planning_steps: 10}
+recognition:
+  method: value_rise
+  value: binned
+  beta: 0.1
+  g0: 0.5
+  threshold: 0.7
+  inverse_planning: {beta: 20.0, switch: 0.05, floor: 0.001}
+  answer: rewarded
+observation: {show: null, expert_noise: 0.1, tail: 3, collapse_repeats: true, demonstrations: null,
+  demonstrations_sha256: null, attribution_cutoff: 0.7}
+evaluation:
+  placements: all
+  steps: 100
+  demonstrations: 2
+  recognizers: []
 conditions:
   self:
   - {learn: 15}
@@ -26,5 +44,5 @@ conditions:
   - {observe: 5}
   - {learn: 10}
 episodes: 300
-seeds: 5
+seeds: 10
 seed: 0
