@@ -22,10 +22,7 @@ learner:
   untried: self_loop
   action_hold: until_change
   max_hold: 10
-  # The committed results/soccer-watch-first ran under acting, the reading before own became
-  # the default (docs/method.md, "Where a shared transition ends"); pinned so it reruns to
-  # the same rows, to be rerun under own.
-  shared_hold: acting
+  shared_hold: own
   plan_every: episode
   episode_steps: 100
 recognition:

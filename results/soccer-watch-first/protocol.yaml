@@ -13,6 +13,7 @@ learner:
   untried: self_loop
   action_hold: until_change
   max_hold: 10
+  shared_hold: own
   plan_every: episode
   bins: null
   ranges: {}
@@ -28,7 +29,8 @@ recognition:
   g0: 0.5
   threshold: 0.7
   inverse_planning: {beta: 20.0, switch: 0.05, floor: 0.001}
-observation: {show: null, expert_noise: 0.1, tail: 3, collapse_repeats: false, demonstrations: /work/wt-grid/protocols/soccer-watch-first.jsonl,
+  answer: rewarded
+observation: {show: null, expert_noise: 0.1, tail: 3, collapse_repeats: false, demonstrations: /work/main/protocols/soccer-watch-first.jsonl,
   demonstrations_sha256: 59b2b7e24512d5c5e1a84d76162cfedfe72ed18940b4d1a7c94ceacec07783ae,
   attribution_cutoff: 0.7}
 evaluation:

@@ -100,7 +100,6 @@ def test_the_default_answer_rule_leaves_identities_and_saved_models_as_they_were
     # its default it is left out: the committed runs keep their identity, and a models file
     # keeps the rule only when it is not the default.
     for name in ("soccer-quick", "tabletop-quick", "soccer-watch-first"):
-        # soccer-watch-first was made before the answer column and pins shared_hold: acting
         stored = json.loads((ROOT / "results" / name / "identity.json").read_text())["identity"]
         assert load_protocol(ROOT / "protocols" / f"{name}.yaml").identity() == stored
     assert "answer" not in saved_recognition(RecognitionSpec())

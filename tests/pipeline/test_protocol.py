@@ -152,8 +152,7 @@ def test_shared_hold_enters_the_identity_only_when_not_acting(tmp_path):
     base = load_protocol(path)
     assert base.learner.shared_hold == "own"
     assert load_protocol(path, ["learner.shared_hold=acting"]).identity() != base.identity()
-    # results made before the key existed keep their identity under the reading they used
-    # (soccer-watch-first's protocol pins acting), and the regenerated ones theirs under own
+    # the committed studies' protocols still resolve to the identity their results recorded
     root = Path(__file__).resolve().parents[2]
     for study in ("soccer-watch-first", "soccer"):
         recorded = json.loads((root / "results" / study / "identity.json").read_text())
