@@ -1,11 +1,9 @@
 # What the model buys: the paper's model-based modules against model-free learners on the same
 # binned states, actions, holds, epsilon and gamma, at full scale (`make model-free`). Under a
-# model-free learner observation enters as potential-based shaping with V^o.
-# Committed results ran under learner.shared_hold=acting, the reading before own became the
-# default (docs/method.md, "Where a shared transition ends"); pinned so they rerun to
-# the same bytes, to be rerun under own.
+# model-free learner observation enters as potential-based shaping with V^o. `model_based` is
+# protocols/tabletop.yaml itself, so its trials are those of results/tabletop.
 base: ../tabletop.yaml
-overrides: [learner.shared_hold=acting]
+overrides: []
 compare_to: model_based
 variants:
   model_based: [learner.kind=model_based]

@@ -165,12 +165,12 @@ def adv(study, variant, *behaviors, axis="episode"):
 
 BASE_T, BASE_S = "baselines/tabletop", "baselines/soccer"
 READINGS = "ablations/soccer-readings"
-MF_S = "model-free/soccer"
+MF_S, MF_T = "model-free/soccer", "model-free/tabletop"
 
 
-def versus(variant, condition, behavior, axis="episode"):
+def versus(variant, condition, behavior, axis="episode", study=MF_S):
     """(difference, low, high) of a model-free study's arm against the model-based learner alone."""
-    return cell(f"results/{MF_S}/versus.csv", ["difference", "ci_low", "ci_high"],
+    return cell(f"results/{study}/versus.csv", ["difference", "ci_low", "ci_high"],
                 variant=variant, condition=condition, behavior=behavior, axis=axis)
 RED = ("red_to_magenta", "red_to_cyan")
 QUOTES += [
@@ -240,6 +240,16 @@ QUOTES += [
      "never-tried actions at zero costs it (−0.06)",
      lambda: adv("ablations/soccer", "short_episodes", "shoot", axis=OWN)
      + adv("ablations/soccer", "untried_zero", "shoot", axis=OWN)),
+    ("README.md", "Q-learning loses −0.31 [−0.57, −0.02] on blue_to_magenta and −0.05 [−0.11, "
+     "0.01] on blue_to_cyan.",
+     lambda: versus("q_learning", "self", "blue_to_magenta", study=MF_T)
+     + versus("q_learning", "self", "blue_to_cyan", study=MF_T)),
+    ("README.md", "(AUC +0.22 and +0.35 for Q-learning against its own learning alone) but "
+     "neither reaches 80%, and it costs them the near blue_to_cyan (−0.29 [−0.38, −0.21] for "
+     "Q-learning, −0.38 for Dyna-Q), where the paper's rule gains +0.01.",
+     lambda: adv(MF_T, "q_learning", "red_to_magenta", "red_to_cyan") + [0.8]
+     + ablation(MF_T, "q_learning", "blue_to_cyan") + adv(MF_T, "dyna_q", "blue_to_cyan")
+     + adv(MF_T, "model_based", "blue_to_cyan")),
 ]
 
 

@@ -13,6 +13,7 @@ learner:
   untried: self_loop
   action_hold: until_change
   max_hold: 10
+  shared_hold: own
   plan_every: episode
   bins: null
   ranges: {}
@@ -28,6 +29,7 @@ recognition:
   g0: 0.5
   threshold: 0.7
   inverse_planning: {beta: 20.0, switch: 0.05, floor: 0.001}
+  answer: rewarded
 observation: {show: null, expert_noise: 0.1, tail: 3, collapse_repeats: false, demonstrations: null,
   demonstrations_sha256: null, attribution_cutoff: 0.7}
 evaluation:
