@@ -1,4 +1,4 @@
-"""The ceiling of a protocol's state space (issue 29): how well the greedy policy does when its
+"""The ceiling of a protocol's state space: how well the greedy policy does when its
 model is estimated from far more experience than a trial has.
 
 ``explore`` runs ``episodes`` learning episodes of the protocol's learner with every action

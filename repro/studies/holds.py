@@ -1,6 +1,7 @@
 """How one module's model is made, followed through a trial's learning: which holds its
 transitions come from, what they say near its goal, and what its greedy policy then does
-(issue 29: soccer's approach_ball got worse with experience).
+(used to show why, under `learner.shared_hold: acting`, soccer's approach_ball got worse
+with experience: results/README.md, "Where a shared transition ends").
 
 ``follow`` replays a trial's learning (its own random streams, as ``repro mechanisms
 --course`` does) and, at every evaluation point, reads the module's model at a few bins: per
