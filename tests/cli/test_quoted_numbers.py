@@ -168,6 +168,17 @@ READINGS = "ablations/soccer-readings"
 MF_S, MF_T = "model-free/soccer", "model-free/tabletop"
 
 
+def never_reach(study, level="0.8"):
+    """``level`` when neither model-free learner with observation reaches it on a red-box
+    behavior in reach.csv (its ``first`` column is empty), else None: "neither reaches 80%"."""
+    rows = [r for r in csv_rows(f"results/{study}/reach.csv")
+            if r["variant"] in ("q_learning", "dyna_q") and r["condition"] == "observation"
+            and r["behavior"].startswith("red_") and r["axis"] == "episode"
+            and r["level"] == level]
+    assert len(rows) == 4
+    return float(level) if all(r["first"] == "" for r in rows) else None
+
+
 def versus(variant, condition, behavior, axis="episode", study=MF_S):
     """(difference, low, high) of a model-free study's arm against the model-based learner alone."""
     return cell(f"results/{study}/versus.csv", ["difference", "ci_low", "ci_high"],
@@ -247,7 +258,7 @@ QUOTES += [
     ("README.md", "(AUC +0.22 and +0.35 for Q-learning against its own learning alone) but "
      "neither reaches 80%, and it costs them the near blue_to_cyan (−0.29 [−0.38, −0.21] for "
      "Q-learning, −0.38 for Dyna-Q), where the paper's rule gains +0.01.",
-     lambda: adv(MF_T, "q_learning", "red_to_magenta", "red_to_cyan") + [0.8]
+     lambda: adv(MF_T, "q_learning", "red_to_magenta", "red_to_cyan") + [never_reach(MF_T)]
      + ablation(MF_T, "q_learning", "blue_to_cyan") + adv(MF_T, "dyna_q", "blue_to_cyan")
      + adv(MF_T, "model_based", "blue_to_cyan")),
 ]
